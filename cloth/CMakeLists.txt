@@ -1,0 +1,24 @@
+# The cloth solver: Eigen only. Collision back ends plug in from outside (later issues).
+add_library(largesteps_cloth
+  src/adaptive_stepper.cpp
+  src/bend_energy.cpp
+  src/block_sparse_matrix.cpp
+  src/cloth.cpp
+  src/cloth_asset.cpp
+  src/constraints.cpp
+  src/filtered_pcg.cpp
+  src/force_model.cpp
+  src/implicit_euler.cpp
+  src/integrator.cpp
+  src/shear_energy.cpp
+  src/step_profile.cpp
+  src/stretch_energy.cpp
+  src/symplectic_euler.cpp
+  src/triangle_mesh.cpp
+)
+add_library(largesteps::cloth ALIAS largesteps_cloth)
+target_include_directories(largesteps_cloth PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(largesteps_cloth
+  PUBLIC Eigen3::Eigen
+  PRIVATE largesteps_warnings largesteps_determinism)

@@ -1,0 +1,50 @@
+#pragma once
+// Advances a cloth by one frame in steps of at most one frame (the paper's section 6).
+// Instability shows almost only as a large change of stretch, so every candidate step is
+// checked: if any triangle's stretch |wu| or |wv| changed by more than the limit, or the state
+// is not finite, or the solve failed, the candidate is thrown away and the step is retried at
+// half the size. After a run of good steps the size doubles again, up to the maximum.
+//
+// The floor: the step size never goes below maxStepSize / 2^maxHalvings. A candidate that fails
+// its checks at the floor is still accepted when it is finite (counted in
+// FrameProfile::stepsAtFloor, so a run shows it); a non-finite one at the floor is never
+// written: the frame stops there, the state stays at the last good step with its velocities
+// zeroed, and FrameProfile::failed is set.
+
+#include <vector>
+
+#include "largesteps/cloth/integrator.h"
+
+namespace largesteps::cloth {
+
+struct StepperSettings {
+  double maxStepSize = 0.0;  // s; 0 means one frame
+  // Largest accepted change of any triangle's stretch |wu| or |wv| in one step (dimensionless).
+  // Measured on hanging-sheet 32x32 at 30 fps (README, "Adaptive steps"): 0.05 leaves the
+  // gentle swing at one step per frame and catches the violent starts.
+  double stretchChangeLimit = 0.05;
+  int maxHalvings = 10;      // floor = maxStepSize / 1024
+  int growAfter = 4;         // good steps in a row before the step size doubles
+  bool adaptive = true;      // false: fixed steps of maxStepSize, no retries (for comparisons)
+};
+
+// Per-triangle stretch (|wu|, |wv|) of a state, and the largest strain | |w| - 1 |.
+struct StretchMeasure {
+  std::vector<double> stretch;  // (2 x triangles)
+  double maxStrain = 0.0;
+  void measure(const ClothAsset& asset, const Vector& positions);
+  double maxChangeFrom(const StretchMeasure& before) const;
+};
+
+class AdaptiveStepper {
+ public:
+  FrameProfile advance(Integrator& integrator, const StepInputs& inputs,
+                       const StepperSettings& settings, double frameDuration,
+                       std::vector<ParticleConstraint>& constraints, ClothState& state);
+
+ private:
+  ClothState candidate_;
+  StretchMeasure before_, after_;
+};
+
+}  // namespace largesteps::cloth

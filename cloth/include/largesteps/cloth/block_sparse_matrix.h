@@ -1,0 +1,78 @@
+#pragma once
+// A symmetric sparse matrix of 3x3 blocks, the A of A dv = b (the paper's equation 15).
+// The sparsity pattern is built once from the cloth's topology and shared; values are refilled
+// every step. Entries outside the pattern (contact springs between particles that share no
+// element, added by collision back ends) go into a short list of extra blocks that is cleared
+// with the values, so the pattern never has to be rebuilt.
+
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "largesteps/cloth/types.h"
+
+namespace largesteps::cloth {
+
+// Compressed-row pattern of blocks: row i owns slots rowStart[i] .. rowStart[i+1]-1, with their
+// column indices sorted ascending. Every row holds its diagonal block.
+struct BlockSparsityPattern {
+  Index rows = 0;
+  std::vector<Index> rowStart;      // (rows + 1)
+  std::vector<Index> columns;       // (slots)
+  std::vector<Index> diagonalSlot;  // (rows)
+
+  // Builds the pattern holding the diagonal and both (i, j) and (j, i) for every listed pair.
+  static BlockSparsityPattern fromPairs(Index rows, const std::vector<std::pair<Index, Index>>& pairs);
+  Index slotCount() const { return static_cast<Index>(columns.size()); }
+  // The slot of block (row, column); -1 when the pattern has no such block.
+  Index findSlot(Index row, Index column) const;
+};
+
+class BlockSparseMatrix {
+ public:
+  struct ExtraBlock {
+    Index row;
+    Index column;
+    Matrix3 value;
+  };
+
+  BlockSparseMatrix() = default;
+  explicit BlockSparseMatrix(std::shared_ptr<const BlockSparsityPattern> pattern);
+
+  const BlockSparsityPattern& pattern() const { return *pattern_; }
+  Index rows() const { return pattern_->rows; }
+
+  // Zeroes every value and drops the extra blocks; the pattern stays.
+  void setZero();
+
+  // Block at a slot, stored row-major as 9 contiguous doubles.
+  Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> block(Index slot) {
+    return Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(values_.data() + 9 * slot);
+  }
+  Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> block(Index slot) const {
+    return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(values_.data() + 9 * slot);
+  }
+  Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> diagonalBlock(Index row) const {
+    return block(pattern_->diagonalSlot[row]);
+  }
+
+  // Adds a block outside the pattern (or inside it: then it is simply accumulated). The caller
+  // adds (j, i) = value^T as well to keep the matrix symmetric.
+  void addExtraBlock(Index row, Index column, const Matrix3& value);
+  const std::vector<ExtraBlock>& extraBlocks() const { return extraBlocks_; }
+
+  // result = this * vector. `result` must not alias `vector`.
+  void multiply(const Vector& vector, Vector& result) const;
+
+  // The block (row, column) whether in the pattern, extra or absent (zero); for tests and tools.
+  Matrix3 blockAt(Index row, Index column) const;
+  // Dense copy, for tests on small systems.
+  Eigen::MatrixXd toDense() const;
+
+ private:
+  std::shared_ptr<const BlockSparsityPattern> pattern_;
+  std::vector<double> values_;  // (slots x 9)
+  std::vector<ExtraBlock> extraBlocks_;
+};
+
+}  // namespace largesteps::cloth

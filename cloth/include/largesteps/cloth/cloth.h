@@ -1,0 +1,64 @@
+#pragma once
+// One simulated cloth: a shared asset, its settings, its state and its constraints, advanced a
+// frame at a time. This is what a game holds; it needs nothing from largesteps' engine.
+//
+//   auto asset = ClothAsset::fromMesh(makeGridSheet(32, 1.0, 1.0, origin, vAxis));
+//   Cloth cloth(asset, ClothSettings{});
+//   cloth.pin(0);
+//   every frame: FrameProfile profile = cloth.advance(1.0 / 60.0);
+
+#include <memory>
+#include <vector>
+
+#include "largesteps/cloth/adaptive_stepper.h"
+#include "largesteps/cloth/cloth_asset.h"
+#include "largesteps/cloth/cloth_state.h"
+#include "largesteps/cloth/constraints.h"
+#include "largesteps/cloth/filtered_pcg.h"
+#include "largesteps/cloth/integrator.h"
+#include "largesteps/cloth/material.h"
+
+namespace largesteps::cloth {
+
+struct ClothSettings {
+  ClothMaterial material;
+  IntegratorKind integrator = IntegratorKind::ImplicitEuler;
+  PcgSettings solver;
+  StepperSettings stepper;
+  Vector3 gravity = Vector3(0.0, -9.81, 0.0);  // m/s^2; +y is up
+};
+
+class Cloth {
+ public:
+  Cloth(std::shared_ptr<const ClothAsset> asset, const ClothSettings& settings);
+
+  // Advances simulated time by `duration` seconds (one frame).
+  FrameProfile advance(double duration);
+
+  // Pins a particle where it is now (or to `anchor`), optionally moving at `velocity`.
+  void pin(Index particle);
+  void addConstraint(const ParticleConstraint& constraint);
+  std::vector<ParticleConstraint>& constraints() { return constraints_; }
+
+  const ClothAsset& asset() const { return *asset_; }
+  const ClothSettings& settings() const { return settings_; }
+  const std::vector<double>& masses() const { return masses_; }
+  ClothState& state() { return state_; }
+  const ClothState& state() const { return state_; }
+  Integrator& integrator() { return *integrator_; }
+  // Largest | |w| - 1 | of the current state.
+  double maxStrain() const;
+
+ private:
+  std::shared_ptr<const ClothAsset> asset_;
+  ClothSettings settings_;
+  ForceModel forces_;
+  std::vector<double> masses_;
+  Vector externalForce_, positionCorrection_;
+  std::vector<ParticleConstraint> constraints_;
+  ClothState state_;
+  std::unique_ptr<Integrator> integrator_;
+  AdaptiveStepper stepper_;
+};
+
+}  // namespace largesteps::cloth

@@ -1,0 +1,73 @@
+#pragma once
+// The immutable part of a cloth: topology, rest shape, per-element constants and the matrix
+// pattern. Built once from a mesh, shared by every instance of the same garment and never
+// changed by a step.
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "largesteps/cloth/block_sparse_matrix.h"
+#include "largesteps/cloth/triangle_mesh.h"
+#include "largesteps/cloth/types.h"
+
+namespace largesteps::cloth {
+
+// Constants of one triangle. With dx1 = x1 - x0, dx2 = x2 - x0 and rest differences
+// (du1, dv1), (du2, dv2), D = du1 dv2 - du2 dv1, the paper's (its equation 9)
+//   [wu wv] = [dx1 dx2] [[du1 du2], [dv1 dv2]]^-1
+// is linear in the corners: wu = sum_k dwu[k] x_k, wv = sum_k dwv[k] x_k, where
+//   dwu = ((dv1 - dv2)/D, dv2/D, -dv1/D) and dwv = ((du2 - du1)/D, -du2/D, du1/D).
+struct TriangleConstants {
+  std::array<Index, 3> particles;
+  double restArea;  // m^2
+  std::array<double, 3> dwu;  // 1/m
+  std::array<double, 3> dwv;  // 1/m
+  std::array<Index, 9> slots;  // matrix slot of block (a, b) at a * 3 + b, corners a, b in 0..2
+};
+
+// A bending stencil: the interior edge (x0, x1) and the two opposite corners,
+//
+//          x2
+//         /  \        triangle A = (x0, x1, x2)
+//       x0 ---- x1    the shared edge
+//         \  /        triangle B = (x1, x0, x3)
+//          x3
+//
+// The bend condition is the signed angle between the normals of A and B (zero when flat).
+struct BendConstants {
+  std::array<Index, 4> particles;  // x0, x1 (the edge), x2, x3 (the opposite corners)
+  // Resolution-independent energy scale 3 |e|^2 / (area A + area B) (dimensionless, rest
+  // values): with it the summed energy approximates an integral of squared curvature over the
+  // surface, the same at every mesh resolution (Grinspun et al. 2003, "Discrete shells").
+  double energyScale;
+  double restAngle;  // rad; zero because the rest shape is the flat (u, v) plane
+  std::array<Index, 16> slots;  // matrix slot of block (a, b) at a * 4 + b
+};
+
+class ClothAsset {
+ public:
+  // Builds the asset; throws std::invalid_argument with validateMesh's sentence when the mesh
+  // is unusable.
+  static std::shared_ptr<const ClothAsset> fromMesh(const TriangleMesh& mesh);
+
+  Index particleCount() const { return particleCount_; }
+  const ParticleVectors& restPositions() const { return restPositions_; }  // initial pose, m
+  const std::vector<TriangleConstants>& triangles() const { return triangles_; }
+  const std::vector<BendConstants>& bends() const { return bends_; }
+  // Lumped rest area per particle: a third of the rest area of each adjacent triangle (m^2).
+  // Mass is density times this (the paper's section 2.1).
+  const std::vector<double>& lumpedAreas() const { return lumpedAreas_; }
+  const std::shared_ptr<const BlockSparsityPattern>& pattern() const { return pattern_; }
+  double totalRestArea() const;
+
+ private:
+  Index particleCount_ = 0;
+  ParticleVectors restPositions_;
+  std::vector<TriangleConstants> triangles_;
+  std::vector<BendConstants> bends_;
+  std::vector<double> lumpedAreas_;
+  std::shared_ptr<const BlockSparsityPattern> pattern_;
+};
+
+}  // namespace largesteps::cloth

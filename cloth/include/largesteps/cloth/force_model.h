@@ -1,0 +1,80 @@
+#pragma once
+// The internal forces of a cloth and how they enter the linear system.
+//
+// Two passes, so that each stage of the step can be timed and later spread over threads
+// without write conflicts:
+//   evaluateElements: per triangle and per bending stencil, the element's contribution in a
+//     compact form (a 6-vector and 6x6 matrix against F per triangle, a gradient and two scalars
+//     per stencil), written to that element's own slot of ElementBuffers;
+//   assembleSystem: sums the contributions into the block matrix A and the right-hand side b.
+//
+// With D = -df/dv and K = -df/dx (projected, see stretch_energy.h and shear_energy.h):
+//   A = massScale M + dampingScale D + stiffnessScale K
+//   b = forceScale (f_internal + f_external) - correctionScale K w
+// Linearised backward Euler (the paper's equation 15 with the y term of equation 18) uses
+// (1, h, h^2, h, h) with w = h v0 + y:  A = M + h D + h^2 K,  b = h (f0 - K (h v0 + y)).
+
+#include <vector>
+
+#include "largesteps/cloth/bend_energy.h"
+#include "largesteps/cloth/block_sparse_matrix.h"
+#include "largesteps/cloth/cloth_asset.h"
+#include "largesteps/cloth/material.h"
+#include "largesteps/cloth/membrane_response.h"
+#include "largesteps/cloth/shear_energy.h"
+#include "largesteps/cloth/stretch_energy.h"
+
+namespace largesteps::cloth {
+
+struct ForceModel {
+  StretchEnergy stretch;
+  ShearEnergy shear;
+  BendEnergy bend;
+  HessianMode hessianMode = HessianMode::PositiveSemidefinite;
+
+  static ForceModel fromMaterial(const ClothMaterial& material);
+};
+
+struct SystemCoefficients {
+  double massScale = 0.0;
+  double dampingScale = 0.0;
+  double stiffnessScale = 0.0;
+  double forceScale = 1.0;
+  double correctionScale = 0.0;
+
+  static SystemCoefficients backwardEuler(double stepSize) {
+    return {1.0, stepSize, stepSize * stepSize, stepSize, stepSize};
+  }
+  static SystemCoefficients forcesOnly() { return {0.0, 0.0, 0.0, 1.0, 0.0}; }
+};
+
+// Per-element contributions, sized once per asset.
+struct ElementBuffers {
+  std::vector<Vector6> triangleRightHandSide;  // scattered into b through -dwu/dx, -dwv/dx
+  std::vector<Matrix6> triangleMatrix;         // dampingScale D_F + stiffnessScale K_F
+  std::vector<Vector12> bendGradient;          // dtheta/dx
+  std::vector<double> bendRightHandSide;       // b_e = -bendRightHandSide g
+  std::vector<double> bendMatrix;              // A_e = bendMatrix g g^T
+
+  void resize(const ClothAsset& asset);
+};
+
+// F and its rate for one triangle.
+TriangleDeformation triangleDeformation(const TriangleConstants& triangle, const Vector& positions,
+                                        const Vector& velocities);
+
+// `correction` is w (see above); pass an empty vector when correctionScale is zero.
+void evaluateElements(const ClothAsset& asset, const ForceModel& model, const Vector& positions,
+                      const Vector& velocities, const Vector& correction,
+                      const SystemCoefficients& coefficients, ElementBuffers& buffers);
+
+// Writes b (sized 3n) and, when `matrix` is not null, A. `masses` per particle (kg);
+// `externalForce` (3n, N) is added to the internal forces.
+void assembleSystem(const ClothAsset& asset, const ElementBuffers& buffers,
+                    const SystemCoefficients& coefficients, const std::vector<double>& masses,
+                    const Vector& externalForce, BlockSparseMatrix* matrix, Vector& rightHandSide);
+
+// Total internal elastic energy (J), for tests and diagnostics.
+double internalEnergy(const ClothAsset& asset, const ForceModel& model, const Vector& positions);
+
+}  // namespace largesteps::cloth

@@ -1,0 +1,46 @@
+#pragma once
+// One interface for every time integrator, so that the adaptive stepper, the engine and the
+// comparison charts treat them alike. An integrator takes the state and a step size and
+// produces a candidate state; it never decides whether the candidate is kept.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "largesteps/cloth/cloth_asset.h"
+#include "largesteps/cloth/cloth_state.h"
+#include "largesteps/cloth/constraints.h"
+#include "largesteps/cloth/filtered_pcg.h"
+#include "largesteps/cloth/force_model.h"
+#include "largesteps/cloth/step_profile.h"
+
+namespace largesteps::cloth {
+
+// Everything a step reads besides the state. Borrowed for the call, never stored.
+struct StepInputs {
+  const ClothAsset& asset;
+  const ForceModel& forces;
+  const std::vector<double>& masses;              // kg per particle
+  const Vector& externalForce;                    // N, 3n (gravity, later wind)
+  const std::vector<ParticleConstraint>& constraints;
+  const Vector& positionCorrection;               // y (m, 3n), zero unless a collision sets it
+  const PcgSettings& solver;
+};
+
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  virtual std::string name() const = 0;
+  // Writes the state after one step of `stepSize` from `current` into `candidate`; fills the
+  // per-stage times, the solve figures (if any) and solveConverged of `profile`.
+  virtual void step(const StepInputs& inputs, const ClothState& current, double stepSize,
+                    ClothState& candidate, StepProfile& profile) = 0;
+};
+
+enum class IntegratorKind { ImplicitEuler, SymplecticEuler };
+
+std::unique_ptr<Integrator> makeIntegrator(IntegratorKind kind, const ClothAsset& asset);
+// "implicit" or "explicit"; false when the name is unknown.
+bool parseIntegratorKind(const std::string& name, IntegratorKind& kind);
+
+}  // namespace largesteps::cloth

@@ -1,0 +1,23 @@
+#pragma once
+// The material of a cloth: stiffnesses per unit rest area (so the same material behaves the same
+// at every mesh resolution), damping, density and the rest-shape scaling of the paper's stretch
+// condition. Defaults are the calibrated cloth of ../shared/docs/method.md section 9: about 1%
+// strain at rest for a 1 m sheet of 0.1 kg/m^2 hanging from two corners.
+
+namespace largesteps::cloth {
+
+struct ClothMaterial {
+  double density = 0.1;             ///< kg/m^2 of rest area
+  double stretchStiffness = 5000.0;  ///< N/m; energy density (k/2)(|w| - b)^2 per m^2 of rest area
+  double shearStiffness = 500.0;     ///< N/m; energy density (k/2)(wu . wv)^2 per m^2
+  double bendStiffness = 1e-3;       ///< N m (J); see bend_energy.h for the edge scaling
+  // Damping of each condition as a time constant: k_damping = dampingRatio * k (seconds).
+  // The paper's damping d = -k_d dC/dx Cdot (its equation 11).
+  double stretchDampingRatio = 0.02;  ///< s
+  double shearDampingRatio = 0.02;    ///< s
+  double bendDampingRatio = 0.02;     ///< s
+  double stretchU = 1.0;  ///< bu: rest length factor along u (< 1 shrinks, > 1 lengthens)
+  double stretchV = 1.0;  ///< bv: rest length factor along v
+};
+
+}  // namespace largesteps::cloth

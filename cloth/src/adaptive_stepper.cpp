@@ -1,0 +1,123 @@
+#include "largesteps/cloth/adaptive_stepper.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "largesteps/cloth/stage_timer.h"
+
+namespace largesteps::cloth {
+
+void StretchMeasure::measure(const ClothAsset& asset, const Vector& positions) {
+  const auto& triangles = asset.triangles();
+  stretch.resize(2 * triangles.size());
+  maxStrain = 0.0;
+  const Vector still = Vector::Zero(0);
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    Vector3 wu = Vector3::Zero(), wv = Vector3::Zero();
+    for (int corner = 0; corner < 3; ++corner) {
+      wu += triangles[t].dwu[corner] * particle(positions, triangles[t].particles[corner]);
+      wv += triangles[t].dwv[corner] * particle(positions, triangles[t].particles[corner]);
+    }
+    stretch[2 * t] = wu.norm();
+    stretch[2 * t + 1] = wv.norm();
+    // Written so that a NaN stretch makes maxStrain NaN rather than being skipped by max().
+    const double strain = std::max(std::abs(stretch[2 * t] - 1.0), std::abs(stretch[2 * t + 1] - 1.0));
+    maxStrain = (strain > maxStrain || std::isnan(strain)) ? strain : maxStrain;
+  }
+}
+
+double StretchMeasure::maxChangeFrom(const StretchMeasure& before) const {
+  double change = 0.0;
+  for (std::size_t k = 0; k < stretch.size(); ++k) {
+    const double difference = std::abs(stretch[k] - before.stretch[k]);
+    change = (difference > change || std::isnan(difference)) ? difference : change;
+  }
+  return change;
+}
+
+namespace {
+
+bool allFinite(const ClothState& state) {
+  return state.positions.allFinite() && state.velocities.allFinite();
+}
+
+void advanceAnchors(std::vector<ParticleConstraint>& constraints, double stepSize) {
+  for (ParticleConstraint& constraint : constraints) {
+    constraint.anchor += stepSize * constraint.anchorVelocity;
+  }
+}
+
+}  // namespace
+
+FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& inputs,
+                                      const StepperSettings& settings, double frameDuration,
+                                      std::vector<ParticleConstraint>& constraints,
+                                      ClothState& state) {
+  FrameProfile frame;
+  StageTimer frameTimer(frame.msTotal);
+  const double maxStep = settings.maxStepSize > 0.0 ? std::min(settings.maxStepSize, frameDuration)
+                                                    : frameDuration;
+  const double floor = maxStep / std::ldexp(1.0, settings.maxHalvings);
+  if (!(state.nextStepSize > 0.0) || state.nextStepSize > maxStep) state.nextStepSize = maxStep;
+  if (!settings.adaptive) state.nextStepSize = maxStep;
+
+  before_.measure(inputs.asset, state.positions);
+  double remaining = frameDuration;
+  while (remaining > 0.0) {
+    double h = std::min(state.nextStepSize, remaining);
+    // Do not leave a sliver of the frame for a last tiny step.
+    if (remaining - h < 1e-9 * frameDuration) h = remaining;
+
+    StepProfile step;
+    step.stepSize = h;
+    integrator.step(inputs, state, h, candidate_, step);
+    const bool finite = allFinite(candidate_);
+    if (finite) {
+      after_.measure(inputs.asset, candidate_.positions);
+      step.maxStretchChange = after_.maxChangeFrom(before_);
+    }
+    const bool atFloor = h <= floor * (1.0 + 1e-12) || !settings.adaptive;
+    if (!finite) {
+      step.verdict = StepVerdict::RejectedNonFinite;
+    } else if (!step.solveConverged) {
+      step.verdict = StepVerdict::RejectedSolveFailed;
+    } else if (step.maxStretchChange > settings.stretchChangeLimit) {
+      step.verdict = StepVerdict::RejectedStretch;
+    } else {
+      step.verdict = StepVerdict::Accepted;
+    }
+
+    if (step.verdict != StepVerdict::Accepted && !atFloor) {
+      frame.add(step);
+      state.nextStepSize = std::max(h / 2.0, floor);
+      state.goodStepsInARow = 0;
+      continue;
+    }
+    if (step.verdict == StepVerdict::RejectedNonFinite) {
+      // Nothing non-finite is ever written: keep the last good positions, stop the motion.
+      frame.add(step);
+      frame.failed = true;
+      state.velocities.setZero();
+      state.lastVelocityChange.setZero();
+      break;
+    }
+    if (step.verdict != StepVerdict::Accepted) step.verdict = StepVerdict::AcceptedAtFloor;
+    frame.add(step);
+    const double goodSize = state.nextStepSize;
+    std::swap(state, candidate_);
+    state.nextStepSize = goodSize;
+    state.goodStepsInARow = candidate_.goodStepsInARow + 1;
+    std::swap(before_, after_);
+    advanceAnchors(constraints, h);
+    remaining -= h;
+    if (settings.adaptive && state.goodStepsInARow >= settings.growAfter &&
+        state.nextStepSize < maxStep) {
+      state.nextStepSize = std::min(2.0 * state.nextStepSize, maxStep);
+      state.goodStepsInARow = 0;
+    }
+  }
+  frame.maxStrain = before_.maxStrain;
+  return frame;
+}
+
+}  // namespace largesteps::cloth

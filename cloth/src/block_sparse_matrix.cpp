@@ -1,0 +1,106 @@
+#include "largesteps/cloth/block_sparse_matrix.h"
+
+#include <algorithm>
+
+namespace largesteps::cloth {
+
+BlockSparsityPattern BlockSparsityPattern::fromPairs(
+    Index rows, const std::vector<std::pair<Index, Index>>& pairs) {
+  std::vector<std::vector<Index>> columnsOfRow(rows);
+  for (Index i = 0; i < rows; ++i) columnsOfRow[i].push_back(i);
+  for (const auto& [a, b] : pairs) {
+    columnsOfRow[a].push_back(b);
+    columnsOfRow[b].push_back(a);
+  }
+  BlockSparsityPattern pattern;
+  pattern.rows = rows;
+  pattern.rowStart.assign(rows + 1, 0);
+  pattern.diagonalSlot.assign(rows, -1);
+  for (Index i = 0; i < rows; ++i) {
+    auto& columns = columnsOfRow[i];
+    std::sort(columns.begin(), columns.end());
+    columns.erase(std::unique(columns.begin(), columns.end()), columns.end());
+    pattern.rowStart[i + 1] = pattern.rowStart[i] + static_cast<Index>(columns.size());
+    for (Index column : columns) {
+      if (column == i) pattern.diagonalSlot[i] = static_cast<Index>(pattern.columns.size());
+      pattern.columns.push_back(column);
+    }
+  }
+  return pattern;
+}
+
+Index BlockSparsityPattern::findSlot(Index row, Index column) const {
+  const auto begin = columns.begin() + rowStart[row];
+  const auto end = columns.begin() + rowStart[row + 1];
+  const auto found = std::lower_bound(begin, end, column);
+  if (found == end || *found != column) return -1;
+  return static_cast<Index>(found - columns.begin());
+}
+
+BlockSparseMatrix::BlockSparseMatrix(std::shared_ptr<const BlockSparsityPattern> pattern)
+    : pattern_(std::move(pattern)), values_(9 * pattern_->columns.size(), 0.0) {}
+
+void BlockSparseMatrix::setZero() {
+  std::fill(values_.begin(), values_.end(), 0.0);
+  extraBlocks_.clear();
+}
+
+void BlockSparseMatrix::addExtraBlock(Index row, Index column, const Matrix3& value) {
+  const Index slot = pattern_->findSlot(row, column);
+  if (slot >= 0) {
+    block(slot) += value;
+  } else {
+    extraBlocks_.push_back({row, column, value});
+  }
+}
+
+void BlockSparseMatrix::multiply(const Vector& vector, Vector& result) const {
+  const Index rows = pattern_->rows;
+  const Index* rowStart = pattern_->rowStart.data();
+  const Index* columns = pattern_->columns.data();
+  const double* values = values_.data();
+  const double* in = vector.data();
+  double* out = result.data();
+  for (Index i = 0; i < rows; ++i) {
+    double sum0 = 0.0, sum1 = 0.0, sum2 = 0.0;
+    for (Index slot = rowStart[i]; slot < rowStart[i + 1]; ++slot) {
+      const double* a = values + 9 * slot;
+      const double* x = in + 3 * columns[slot];
+      sum0 += a[0] * x[0] + a[1] * x[1] + a[2] * x[2];
+      sum1 += a[3] * x[0] + a[4] * x[1] + a[5] * x[2];
+      sum2 += a[6] * x[0] + a[7] * x[1] + a[8] * x[2];
+    }
+    out[3 * i] = sum0;
+    out[3 * i + 1] = sum1;
+    out[3 * i + 2] = sum2;
+  }
+  for (const ExtraBlock& extra : extraBlocks_) {
+    result.segment<3>(3 * extra.row) += extra.value * vector.segment<3>(3 * extra.column);
+  }
+}
+
+Matrix3 BlockSparseMatrix::blockAt(Index row, Index column) const {
+  Matrix3 sum = Matrix3::Zero();
+  const Index slot = pattern_->findSlot(row, column);
+  if (slot >= 0) sum += block(slot);
+  for (const ExtraBlock& extra : extraBlocks_) {
+    if (extra.row == row && extra.column == column) sum += extra.value;
+  }
+  return sum;
+}
+
+Eigen::MatrixXd BlockSparseMatrix::toDense() const {
+  const Index n = pattern_->rows;
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+  for (Index i = 0; i < n; ++i) {
+    for (Index slot = pattern_->rowStart[i]; slot < pattern_->rowStart[i + 1]; ++slot) {
+      dense.block<3, 3>(3 * i, 3 * pattern_->columns[slot]) += block(slot);
+    }
+  }
+  for (const ExtraBlock& extra : extraBlocks_) {
+    dense.block<3, 3>(3 * extra.row, 3 * extra.column) += extra.value;
+  }
+  return dense;
+}
+
+}  // namespace largesteps::cloth

@@ -1,0 +1,55 @@
+#include "largesteps/cloth/cloth.h"
+
+#include <stdexcept>
+
+namespace largesteps::cloth {
+
+Cloth::Cloth(std::shared_ptr<const ClothAsset> asset, const ClothSettings& settings)
+    : asset_(std::move(asset)), settings_(settings), forces_(ForceModel::fromMaterial(settings.material)) {
+  const Index n = asset_->particleCount();
+  masses_.resize(n);
+  externalForce_.setZero(3 * n);
+  for (Index i = 0; i < n; ++i) {
+    masses_[i] = settings_.material.density * asset_->lumpedAreas()[i];
+    particle(externalForce_, i) = masses_[i] * settings_.gravity;
+  }
+  positionCorrection_.setZero(3 * n);
+  state_.positions.resize(3 * n);
+  for (Index i = 0; i < n; ++i) particle(state_.positions, i) = asset_->restPositions()[i];
+  state_.velocities.setZero(3 * n);
+  state_.lastVelocityChange.setZero(3 * n);
+  integrator_ = makeIntegrator(settings_.integrator, *asset_);
+}
+
+FrameProfile Cloth::advance(double duration) {
+  const StepInputs inputs{*asset_,          forces_,           masses_, externalForce_,
+                          constraints_,     positionCorrection_, settings_.solver};
+  return stepper_.advance(*integrator_, inputs, settings_.stepper, duration, constraints_, state_);
+}
+
+void Cloth::pin(Index particleIndex) {
+  ParticleConstraint constraint;
+  constraint.particle = particleIndex;
+  constraint.kind = ConstraintKind::Pin;
+  if (particleIndex >= 0 && particleIndex < asset_->particleCount()) {
+    constraint.anchor = particle(state_.positions, particleIndex);
+  }
+  addConstraint(constraint);
+}
+
+void Cloth::addConstraint(const ParticleConstraint& constraint) {
+  std::vector<ParticleConstraint> next = constraints_;
+  next.push_back(constraint);
+  if (std::string problem = validateConstraints(next, asset_->particleCount()); !problem.empty()) {
+    throw std::invalid_argument("cloth constraints: " + problem);
+  }
+  constraints_ = std::move(next);
+}
+
+double Cloth::maxStrain() const {
+  StretchMeasure measure;
+  measure.measure(*asset_, state_.positions);
+  return measure.maxStrain;
+}
+
+}  // namespace largesteps::cloth

@@ -1,0 +1,53 @@
+#include "largesteps/cloth/implicit_euler.h"
+
+#include "largesteps/cloth/stage_timer.h"
+
+namespace largesteps::cloth {
+
+ImplicitEuler::ImplicitEuler(const ClothAsset& asset) : matrix_(asset.pattern()) {
+  elements_.resize(asset);
+  const Index size = 3 * asset.particleCount();
+  rightHandSide_.setZero(size);
+  correction_.setZero(size);
+  targetVelocityChange_.setZero(size);
+}
+
+void ImplicitEuler::step(const StepInputs& inputs, const ClothState& current, double stepSize,
+                         ClothState& candidate, StepProfile& profile) {
+  const double h = stepSize;
+  const SystemCoefficients coefficients = SystemCoefficients::backwardEuler(h);
+  {
+    StageTimer timer(profile.msForces);
+    // Filter S and targets z (paper section 5.1), then the element forces and Jacobians,
+    // linearised about (x0, v0); w = h v0 + y carries the y term of equation 18.
+    buildFilter(inputs.constraints, current.positions, current.velocities, h, filter_,
+                targetVelocityChange_);
+    correction_ = h * current.velocities + inputs.positionCorrection;
+    evaluateElements(inputs.asset, inputs.forces, current.positions, current.velocities,
+                     correction_, coefficients, elements_);
+  }
+  {
+    StageTimer timer(profile.msAssembly);
+    // A = M + h D + h^2 K, b = h (f0 - K (h v0 + y))  (equation 15 with 18).
+    assembleSystem(inputs.asset, elements_, coefficients, inputs.masses, inputs.externalForce,
+                   &matrix_, rightHandSide_);
+  }
+  {
+    StageTimer timer(profile.msSolve);
+    candidate.lastVelocityChange = current.lastVelocityChange;
+    const PcgResult result = solver_.solve(matrix_, rightHandSide_, filter_, targetVelocityChange_,
+                                           inputs.solver, candidate.lastVelocityChange);
+    profile.cgIterations = result.iterations;
+    profile.cgResidual = result.relativeResidual;
+    profile.solveConverged = result.converged;
+  }
+  {
+    StageTimer timer(profile.msIntegrate);
+    candidate.velocities = current.velocities + candidate.lastVelocityChange;
+    candidate.positions =
+        current.positions + h * candidate.velocities + inputs.positionCorrection;
+    candidate.time = current.time + h;
+  }
+}
+
+}  // namespace largesteps::cloth

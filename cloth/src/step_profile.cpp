@@ -1,0 +1,28 @@
+#include "largesteps/cloth/step_profile.h"
+
+#include <algorithm>
+
+namespace largesteps::cloth {
+
+void FrameProfile::add(const StepProfile& step) {
+  msForces += step.msForces;
+  msAssembly += step.msAssembly;
+  msSolve += step.msSolve;
+  msIntegrate += step.msIntegrate;
+  cgIterations += step.cgIterations;
+  cgResidualMax = std::max(cgResidualMax, step.cgResidual);
+  switch (step.verdict) {
+    case StepVerdict::AcceptedAtFloor:
+      ++stepsAtFloor;
+      [[fallthrough]];
+    case StepVerdict::Accepted:
+      ++steps;
+      smallestStep = (steps == 1) ? step.stepSize : std::min(smallestStep, step.stepSize);
+      break;
+    default:
+      ++rejected;
+      break;
+  }
+}
+
+}  // namespace largesteps::cloth
