@@ -10,6 +10,7 @@ add_library(largesteps_cloth
   src/force_model.cpp
   src/implicit_euler.cpp
   src/integrator.cpp
+  src/reference_solver.cpp
   src/shear_energy.cpp
   src/step_profile.cpp
   src/stretch_energy.cpp

@@ -31,6 +31,7 @@ std::shared_ptr<const ClothAsset> ClothAsset::fromMesh(const TriangleMesh& mesh)
   auto asset = std::make_shared<ClothAsset>();
   asset->particleCount_ = static_cast<Index>(mesh.positions.size());
   asset->restPositions_ = mesh.positions;
+  asset->restCoordinates_ = mesh.restCoordinates;
   asset->lumpedAreas_.assign(asset->particleCount_, 0.0);
 
   // Interior edges: the first triangle to use an edge opens a stencil, the second closes it.

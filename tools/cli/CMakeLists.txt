@@ -1,0 +1,11 @@
+# The largesteps command-line program, built to build/bin/largesteps.
+find_package(nlohmann_json 3 REQUIRED CONFIG)
+add_executable(largesteps
+  main.cpp
+  arguments.cpp
+  bench_command.cpp
+  run_command.cpp
+  scene_options.cpp
+)
+target_link_libraries(largesteps PRIVATE largesteps::scenes nlohmann_json::nlohmann_json
+                      largesteps_warnings)

@@ -46,6 +46,7 @@ class Cloth {
   ClothState& state() { return state_; }
   const ClothState& state() const { return state_; }
   Integrator& integrator() { return *integrator_; }
+  const Integrator& integrator() const { return *integrator_; }
   // Largest | |w| - 1 | of the current state.
   double maxStrain() const;
 

@@ -54,6 +54,8 @@ class ClothAsset {
   Index particleCount() const { return particleCount_; }
   const ParticleVectors& restPositions() const { return restPositions_; }  // initial pose, m
   const std::vector<TriangleConstants>& triangles() const { return triangles_; }
+  // Rest (u, v) of each triangle corner, m (as given in the mesh).
+  const std::vector<std::array<Vector2, 3>>& restCoordinates() const { return restCoordinates_; }
   const std::vector<BendConstants>& bends() const { return bends_; }
   // Lumped rest area per particle: a third of the rest area of each adjacent triangle (m^2).
   // Mass is density times this (the paper's section 2.1).
@@ -65,6 +67,7 @@ class ClothAsset {
   Index particleCount_ = 0;
   ParticleVectors restPositions_;
   std::vector<TriangleConstants> triangles_;
+  std::vector<std::array<Vector2, 3>> restCoordinates_;
   std::vector<BendConstants> bends_;
   std::vector<double> lumpedAreas_;
   std::shared_ptr<const BlockSparsityPattern> pattern_;

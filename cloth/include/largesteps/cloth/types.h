@@ -2,7 +2,7 @@
 // Fixed-size linear algebra types used throughout the cloth solver, defined once.
 // Positions and velocities are flat arrays of Vector3 indexed by particle (never pointers).
 
-#include <Eigen/Core>
+#include <Eigen/Dense>
 #include <cstdint>
 #include <vector>
 

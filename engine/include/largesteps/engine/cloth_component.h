@@ -1,0 +1,34 @@
+#pragma once
+// A cloth in the engine's frame loop: a named cloth::Cloth plus its per-frame CPU budget.
+
+#include <memory>
+#include <string>
+
+#include "largesteps/cloth/cloth.h"
+
+namespace largesteps::engine {
+
+class ClothComponent {
+ public:
+  ClothComponent(std::string name, std::unique_ptr<cloth::Cloth> cloth, double budgetMs = 0.0);
+
+  // Advances the cloth by exactly one frame and records the frame against the budget.
+  cloth::FrameProfile tick(double framePeriod);
+
+  const std::string& name() const { return name_; }
+  cloth::Cloth& cloth() { return *cloth_; }
+  const cloth::Cloth& cloth() const { return *cloth_; }
+  double budgetMs() const { return budgetMs_; }  // 0: no budget
+  void setBudgetMs(double budgetMs) { budgetMs_ = budgetMs; }
+  bool lastFrameOverBudget() const { return lastFrameOverBudget_; }
+  int framesOverBudget() const { return framesOverBudget_; }
+
+ private:
+  std::string name_;
+  std::unique_ptr<cloth::Cloth> cloth_;
+  double budgetMs_ = 0.0;
+  bool lastFrameOverBudget_ = false;
+  int framesOverBudget_ = 0;
+};
+
+}  // namespace largesteps::engine

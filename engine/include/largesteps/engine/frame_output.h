@@ -1,0 +1,28 @@
+#pragma once
+// Files a run writes: stats.csv (one row per frame) and, on request, one OBJ per frame.
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "largesteps/engine/frame_loop.h"
+
+namespace largesteps::engine {
+
+// stats.csv for a scene with one cloth (the first component); the timing columns are the ones
+// whose names start with "ms_" (everything else is deterministic).
+class StatsWriter {
+ public:
+  explicit StatsWriter(const std::filesystem::path& path);
+  void write(const FrameRecord& record);
+  bool good() const { return file_.good(); }
+
+ private:
+  std::ofstream file_;
+};
+
+// The cloth mesh as a Wavefront OBJ: positions at 9 significant digits, rest (u, v) as texture
+// coordinates, triangles with 1-based indices.
+void writeObj(const std::filesystem::path& path, const cloth::Cloth& cloth);
+
+}  // namespace largesteps::engine

@@ -1,0 +1,16 @@
+#include "largesteps/engine/cloth_component.h"
+
+namespace largesteps::engine {
+
+ClothComponent::ClothComponent(std::string name, std::unique_ptr<cloth::Cloth> cloth,
+                               double budgetMs)
+    : name_(std::move(name)), cloth_(std::move(cloth)), budgetMs_(budgetMs) {}
+
+cloth::FrameProfile ClothComponent::tick(double framePeriod) {
+  const cloth::FrameProfile profile = cloth_->advance(framePeriod);
+  lastFrameOverBudget_ = budgetMs_ > 0.0 && profile.msTotal > budgetMs_;
+  if (lastFrameOverBudget_) ++framesOverBudget_;
+  return profile;
+}
+
+}  // namespace largesteps::engine

@@ -1,0 +1,49 @@
+#include "largesteps/engine/frame_output.h"
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace largesteps::engine {
+
+StatsWriter::StatsWriter(const std::filesystem::path& path) : file_(path) {
+  if (!file_) throw std::runtime_error("cannot write " + path.string());
+  file_ << "frame,time,steps,rejected,steps_at_floor,failed,cg_iterations,cg_residual_max,"
+           "smallest_step,max_strain,over_budget,ms_step,ms_forces,ms_assembly,ms_solve,"
+           "ms_integrate\n";
+}
+
+void StatsWriter::write(const FrameRecord& record) {
+  if (record.components.empty()) return;
+  const ComponentFrame& first = record.components.front();
+  const cloth::FrameProfile& p = first.profile;
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "%d,%.6f,%d,%d,%d,%d,%d,%.3e,%.6e,%.6e,%d,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+                record.frame, record.time, p.steps, p.rejected, p.stepsAtFloor, p.failed ? 1 : 0,
+                p.cgIterations, p.cgResidualMax, p.smallestStep, p.maxStrain,
+                first.overBudget ? 1 : 0, p.msTotal, p.msForces, p.msAssembly, p.msSolve,
+                p.msIntegrate);
+  file_ << line;
+}
+
+void writeObj(const std::filesystem::path& path, const cloth::Cloth& cloth) {
+  std::FILE* file = std::fopen(path.string().c_str(), "w");
+  if (file == nullptr) throw std::runtime_error("cannot write " + path.string());
+  const cloth::Vector& x = cloth.state().positions;
+  for (cloth::Index i = 0; i < cloth.asset().particleCount(); ++i) {
+    std::fprintf(file, "v %.9g %.9g %.9g\n", x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+  }
+  const auto& triangles = cloth.asset().triangles();
+  const auto& rest = cloth.asset().restCoordinates();
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    for (int c = 0; c < 3; ++c) std::fprintf(file, "vt %.9g %.9g\n", rest[t][c].x(), rest[t][c].y());
+  }
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const auto& p = triangles[t].particles;
+    const std::size_t uv = 3 * t + 1;
+    std::fprintf(file, "f %d/%zu %d/%zu %d/%zu\n", p[0] + 1, uv, p[1] + 1, uv + 1, p[2] + 1, uv + 2);
+  }
+  std::fclose(file);
+}
+
+}  // namespace largesteps::engine

@@ -1,0 +1,59 @@
+#include "scenes/built_in_scenes.h"
+
+#include <memory>
+
+namespace largesteps::samples {
+namespace {
+
+constexpr double kSheetSize = 1.0;     // m
+constexpr double kSheetHeight = 1.5;   // m above the origin
+constexpr double kPaperFrameRate = 30.0;  // frames per second
+constexpr int kDefaultFrames = 120;
+
+engine::Scene sheetScene(const std::string& name, const SceneOptions& options, bool pinned) {
+  const cloth::TriangleMesh mesh = cloth::makeGridSheet(
+      options.resolution, kSheetSize, kSheetSize,
+      cloth::Vector3(-0.5 * kSheetSize, kSheetHeight, 0.0), cloth::Vector3::UnitZ());
+  cloth::ClothSettings settings = options.cloth;
+  settings.material.stretchStiffness *= options.stiffnessScale;
+  auto sheet = std::make_unique<cloth::Cloth>(cloth::ClothAsset::fromMesh(mesh), settings);
+  if (pinned) {
+    sheet->pin(0);                                              // (u, v) = (0, 0)
+    sheet->pin(static_cast<cloth::Index>(options.resolution - 1));  // (u, v) = (1, 0)
+  }
+  engine::Scene scene;
+  scene.name = name;
+  scene.frames = options.frames > 0 ? options.frames : kDefaultFrames;
+  const double rate = options.framesPerSecond > 0.0 ? options.framesPerSecond : kPaperFrameRate;
+  scene.loop = std::make_unique<engine::FrameLoop>(1.0 / rate);
+  scene.loop->add(std::make_unique<engine::ClothComponent>("sheet", std::move(sheet)));
+  return scene;
+}
+
+}  // namespace
+
+engine::Scene buildHangingSheet(const SceneOptions& options) {
+  return sheetScene("hanging-sheet", options, true);
+}
+
+engine::Scene buildFreeFall(const SceneOptions& options) {
+  return sheetScene("free-fall", options, false);
+}
+
+const std::vector<BuiltInScene>& builtInScenes() {
+  static const std::vector<BuiltInScene> scenes = {
+      {"hanging-sheet", "a 1 m sheet pinned at two corners swings down from horizontal",
+       buildHangingSheet},
+      {"free-fall", "the same sheet, unpinned, falling with no drag", buildFreeFall},
+  };
+  return scenes;
+}
+
+const BuiltInScene* findBuiltInScene(std::string_view name) {
+  for (const BuiltInScene& scene : builtInScenes()) {
+    if (scene.name == name) return &scene;
+  }
+  return nullptr;
+}
+
+}  // namespace largesteps::samples

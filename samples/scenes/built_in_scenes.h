@@ -1,0 +1,39 @@
+#pragma once
+// The built-in scenes, built by the same functions for the command-line program, the tests and
+// the benchmarks (so what a test checks is what a user runs).
+
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "largesteps/cloth/cloth.h"
+#include "largesteps/engine/scene.h"
+
+namespace largesteps::samples {
+
+struct SceneOptions {
+  int resolution = 32;          // particles along each side of a sheet
+  double framesPerSecond = 0.0;  // 0: the scene's own rate
+  int frames = 0;               // 0: the scene's own length
+  double stiffnessScale = 1.0;  // multiplies the stretch stiffness (and so its damping)
+  cloth::ClothSettings cloth;   // everything else about the cloth, defaults as documented
+};
+
+// A 1 m x 1 m sheet, held horizontal at 1.5 m, pinned at its two corners on the v = 0 edge so
+// it swings down and hangs. 30 frames per second (the paper's rate), 120 frames.
+engine::Scene buildHangingSheet(const SceneOptions& options);
+
+// The same sheet, unpinned, falling freely: no obstacles, no air drag.
+engine::Scene buildFreeFall(const SceneOptions& options);
+
+struct BuiltInScene {
+  std::string name;
+  std::string description;
+  std::function<engine::Scene(const SceneOptions&)> build;
+};
+
+const std::vector<BuiltInScene>& builtInScenes();
+const BuiltInScene* findBuiltInScene(std::string_view name);
+
+}  // namespace largesteps::samples

@@ -1,0 +1,55 @@
+// largesteps: run and benchmark cloth scenes headless.
+
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "arguments.h"
+#include "commands.h"
+#include "scenes/built_in_scenes.h"
+
+namespace {
+
+void printUsage(std::FILE* stream) {
+  std::fprintf(stream,
+               "usage:\n"
+               "  largesteps run SCENE [--res N] [--frames N] [--fps F] [--out DIR] [--obj]\n"
+               "                 [--integrator implicit|explicit] [--stiffness-scale S]\n"
+               "                 [--tolerance T] [--stretch-limit L] [--budget MS] [--quiet]\n"
+               "  largesteps bench [--json FILE] [--frames N] [--res N]...\n"
+               "  largesteps help\n"
+               "scenes:\n");
+  for (const auto& scene : largesteps::samples::builtInScenes()) {
+    std::fprintf(stream, "  %-14s %s\n", scene.name.c_str(), scene.description.c_str());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> arguments(argv + 1, argv + argc);
+  if (arguments.empty()) {
+    printUsage(stderr);
+    return 2;
+  }
+  const std::string command = arguments.front();
+  arguments.erase(arguments.begin());
+  try {
+    if (command == "run") return largesteps::tools::runCommand(arguments);
+    if (command == "bench") return largesteps::tools::benchCommand(arguments);
+    if (command == "help" || command == "--help" || command == "-h") {
+      printUsage(stdout);
+      return 0;
+    }
+    std::fprintf(stderr, "largesteps: unknown command '%s'\n", command.c_str());
+    printUsage(stderr);
+    return 2;
+  } catch (const largesteps::tools::UsageError& error) {
+    std::fprintf(stderr, "%s\n", error.what());
+    return 2;
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "largesteps %s: error: %s\n", command.c_str(), error.what());
+    return 1;
+  }
+}

@@ -1,0 +1,111 @@
+// largesteps run SCENE: simulate a built-in scene headless, write stats.csv (and OBJs), print a
+// summary.
+
+#include <cstdio>
+#include <filesystem>
+
+#include "commands.h"
+#include "largesteps/engine/frame_output.h"
+#include "largesteps/engine/run_statistics.h"
+#include "scene_options.h"
+
+namespace largesteps::tools {
+namespace {
+
+struct RunOptions {
+  std::string sceneName;
+  samples::SceneOptions scene;
+  std::filesystem::path outputDirectory;
+  bool writeObj = false;
+  double budgetMs = 0.0;
+  bool quiet = false;
+};
+
+RunOptions parseRunOptions(const std::vector<std::string>& list) {
+  ArgumentList arguments("run", list);
+  RunOptions options;
+  while (!arguments.done()) {
+    const std::string flag = arguments.take();
+    if (parseSceneFlag(flag, arguments, options.scene)) continue;
+    if (flag == "--out") {
+      options.outputDirectory = arguments.value(flag);
+    } else if (flag == "--obj") {
+      options.writeObj = true;
+    } else if (flag == "--budget") {
+      options.budgetMs = arguments.number(flag, 0.0, 1e6);
+    } else if (flag == "--quiet") {
+      options.quiet = true;
+    } else if (!flag.empty() && flag[0] != '-' && options.sceneName.empty()) {
+      options.sceneName = flag;
+    } else {
+      arguments.fail("unknown argument '" + flag + "' (see largesteps help)");
+    }
+  }
+  if (options.sceneName.empty()) arguments.fail("needs a SCENE (see largesteps help)");
+  if (samples::findBuiltInScene(options.sceneName) == nullptr) {
+    std::string names;
+    for (const auto& scene : samples::builtInScenes()) names += " " + scene.name;
+    arguments.fail("unknown scene '" + options.sceneName + "'; built-in scenes:" + names);
+  }
+  if (options.outputDirectory.empty()) {
+    options.outputDirectory = std::filesystem::path("output") / options.sceneName;
+  }
+  return options;
+}
+
+void printSummary(const engine::Scene& scene, const cloth::Cloth& cloth,
+                  const engine::RunStatistics& s, const RunOptions& options) {
+  const double period = scene.loop->framePeriod();
+  std::printf("largesteps run %s: %d x %d sheet, %d particles, %zu triangles, %s integrator\n",
+              scene.name.c_str(), options.scene.resolution, options.scene.resolution,
+              cloth.asset().particleCount(), cloth.asset().triangles().size(),
+              cloth.integrator().name().c_str());
+  std::printf("  frames        %d at %.1f fps (%.3f s simulated)\n", s.frames, 1.0 / period,
+              s.frames * period);
+  std::printf("  steps         %d accepted (%.2f per frame), %d rejected, %d at the floor\n",
+              s.steps, s.stepsPerFrame(), s.rejected, s.stepsAtFloor);
+  std::printf("  failed frames %d\n", s.failedFrames);
+  std::printf("  CG            %.1f iterations per step\n", s.cgIterationsPerStep());
+  std::printf("  ms per frame  median %.3f, p95 %.3f, max %.3f\n", s.msMedian, s.msP95, s.msMax);
+  if (s.msTotal > 0.0) {
+    std::printf("  time share    forces %.0f%%, assembly %.0f%%, solve %.0f%%, integrate %.0f%%\n",
+                100.0 * s.msForcesTotal / s.msTotal, 100.0 * s.msAssemblyTotal / s.msTotal,
+                100.0 * s.msSolveTotal / s.msTotal, 100.0 * s.msIntegrateTotal / s.msTotal);
+  }
+  std::printf("  strain        final %.4f, peak %.4f (largest | |w| - 1 |)\n", s.finalStrain,
+              s.peakStrain);
+  if (options.budgetMs > 0.0) {
+    std::printf("  budget        %.3f ms: %d frames over\n", options.budgetMs, s.framesOverBudget);
+  }
+  std::printf("  output        %s\n", (options.outputDirectory / "stats.csv").string().c_str());
+}
+
+}  // namespace
+
+int runCommand(const std::vector<std::string>& list) {
+  const RunOptions options = parseRunOptions(list);
+  engine::Scene scene = samples::findBuiltInScene(options.sceneName)->build(options.scene);
+  engine::ClothComponent& component = *scene.loop->components().front();
+  component.setBudgetMs(options.budgetMs);
+
+  std::filesystem::create_directories(options.outputDirectory);
+  engine::StatsWriter stats(options.outputDirectory / "stats.csv");
+  engine::RunRecorder recorder;
+  for (int frame = 1; frame <= scene.frames; ++frame) {
+    const engine::FrameRecord record = scene.loop->tick();
+    const engine::ComponentFrame& first = record.components.front();
+    recorder.record(first.profile, first.overBudget);
+    stats.write(record);
+    if (options.writeObj) {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%04d.obj", frame);
+      engine::writeObj(options.outputDirectory / name, component.cloth());
+    }
+  }
+  const engine::RunStatistics statistics = recorder.statistics();
+  if (!options.quiet) printSummary(scene, component.cloth(), statistics, options);
+  // A run whose cloth could not be advanced (a non-finite step at the floor) is a failure.
+  return statistics.failedFrames > 0 ? 1 : 0;
+}
+
+}  // namespace largesteps::tools

@@ -1,0 +1,39 @@
+#include "scene_options.h"
+
+namespace largesteps::tools {
+
+const char* const kSceneFlagsHelp =
+    "  --res N               particles along each side of the sheet (3..1024)\n"
+    "  --frames N            frames to simulate\n"
+    "  --fps F               frames per second (the frame is the largest step)\n"
+    "  --integrator NAME     implicit (default) or explicit\n"
+    "  --stiffness-scale S   multiply the stretch stiffness\n"
+    "  --tolerance T         relative tolerance of the filtered PCG\n"
+    "  --stretch-limit L     largest stretch change a step may make before it is retried\n";
+
+bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
+                    samples::SceneOptions& options) {
+  if (flag == "--res") {
+    options.resolution = arguments.wholeNumber(flag, 3, 1024);
+  } else if (flag == "--frames") {
+    options.frames = arguments.wholeNumber(flag, 1, 1000000);
+  } else if (flag == "--fps") {
+    options.framesPerSecond = arguments.number(flag, 1.0, 10000.0);
+  } else if (flag == "--integrator") {
+    const std::string name = arguments.value(flag);
+    if (!cloth::parseIntegratorKind(name, options.cloth.integrator)) {
+      arguments.fail("--integrator expects implicit or explicit, got '" + name + "'");
+    }
+  } else if (flag == "--stiffness-scale") {
+    options.stiffnessScale = arguments.number(flag, 1e-6, 1e9);
+  } else if (flag == "--tolerance") {
+    options.cloth.solver.tolerance = arguments.number(flag, 1e-14, 1.0);
+  } else if (flag == "--stretch-limit") {
+    options.cloth.stepper.stretchChangeLimit = arguments.number(flag, 1e-6, 10.0);
+  } else {
+    return false;
+  }
+  return true;
+}
+
+}  // namespace largesteps::tools
