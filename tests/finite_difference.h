@@ -43,7 +43,8 @@ Eigen::MatrixXd centralDifferenceJacobian(const Function& function, const Eigen:
     probe(column) = below;
     const Eigen::VectorXd minus = function(probe);
     probe(column) = point(column);
-    if (column == 0) jacobian.resize(plus.size(), point.size());
+    if (column == 0)
+      jacobian.resize(plus.size(), point.size());
     jacobian.col(column) = (plus - minus) / (above - below);
   }
   return jacobian;
@@ -51,15 +52,16 @@ Eigen::MatrixXd centralDifferenceJacobian(const Function& function, const Eigen:
 
 struct JacobianComparison {
   double relativeError = std::numeric_limits<double>::infinity();  // at the best step
-  double step = 0.0;                 // the best step
-  double scale = 0.0;                // largest |analytic| entry (or |numeric| if analytic is zero)
+  double step = 0.0;                                               // the best step
+  double scale = 0.0;  // largest |analytic| entry (or |numeric| if analytic is zero)
   Eigen::Index worstRow = 0, worstColumn = 0;  // the worst entry at the best step
   double analyticValue = 0.0, numericValue = 0.0;
-  std::string problem;               // non-empty when the shapes disagree
+  std::string problem;  // non-empty when the shapes disagree
 
   std::string describe() const {
     std::ostringstream text;
-    if (!problem.empty()) return problem;
+    if (!problem.empty())
+      return problem;
     text.precision(10);
     text << "relative error " << relativeError << " at step " << step << "; worst entry ("
          << worstRow << ", " << worstColumn << "): analytic " << analyticValue
@@ -69,6 +71,36 @@ struct JacobianComparison {
   }
 };
 
+// Keeps `numeric` in `best` if it is closer to `analytic` than the best step so far.
+inline void keepBetter(const Eigen::MatrixXd& numeric, const Eigen::MatrixXd& analytic, double step,
+                       JacobianComparison& best) {
+  if (numeric.rows() != analytic.rows() || numeric.cols() != analytic.cols()) {
+    std::ostringstream text;
+    text << "finite-difference Jacobian is " << numeric.rows() << " x " << numeric.cols()
+         << ", analytic is " << analytic.rows() << " x " << analytic.cols();
+    best.problem = text.str();
+    best.relativeError = std::numeric_limits<double>::infinity();
+    return;
+  }
+  // A zero analytic matrix must not pass against a nonzero numeric one: fall back to the
+  // numeric scale, so such a mismatch reports an error of 1.
+  double scale = analytic.cwiseAbs().maxCoeff();
+  if (scale == 0.0)
+    scale = numeric.cwiseAbs().maxCoeff();
+  Eigen::Index row = 0, column = 0;
+  const double worst = (numeric - analytic).cwiseAbs().maxCoeff(&row, &column);
+  const double error = scale > 0.0 ? worst / scale : 0.0;
+  if (best.problem.empty() && error < best.relativeError) {
+    best.relativeError = error;
+    best.step = step;
+    best.scale = scale;
+    best.worstRow = row;
+    best.worstColumn = column;
+    best.analyticValue = analytic(row, column);
+    best.numericValue = numeric(row, column);
+  }
+}
+
 // Compares `analytic` (m x n) with the central-difference Jacobian of `function` at `point` for
 // every step of the sweep and keeps the best.
 template <typename Function>
@@ -76,42 +108,33 @@ JacobianComparison compareJacobian(const Function& function, const Eigen::Vector
                                    const Eigen::MatrixXd& analytic) {
   JacobianComparison best;
   for (double step : kFiniteDifferenceSteps) {
-    const Eigen::MatrixXd numeric = centralDifferenceJacobian(function, point, step);
-    if (numeric.rows() != analytic.rows() || numeric.cols() != analytic.cols()) {
-      std::ostringstream text;
-      text << "finite-difference Jacobian is " << numeric.rows() << " x " << numeric.cols()
-           << ", analytic is " << analytic.rows() << " x " << analytic.cols();
-      best.problem = text.str();
-      return best;
-    }
-    // A zero analytic matrix must not pass against a nonzero numeric one: fall back to the
-    // numeric scale, so such a mismatch reports an error of 1.
-    double scale = analytic.cwiseAbs().maxCoeff();
-    if (scale == 0.0) scale = numeric.cwiseAbs().maxCoeff();
-    Eigen::Index row = 0, column = 0;
-    const double worst = (numeric - analytic).cwiseAbs().maxCoeff(&row, &column);
-    const double error = scale > 0.0 ? worst / scale : 0.0;
-    if (error < best.relativeError) {
-      best.relativeError = error;
-      best.step = step;
-      best.scale = scale;
-      best.worstRow = row;
-      best.worstColumn = column;
-      best.analyticValue = analytic(row, column);
-      best.numericValue = numeric(row, column);
-    }
+    keepBetter(centralDifferenceJacobian(function, point, step), analytic, step, best);
   }
   return best;
 }
 
-// The same for a scalar function (R^n -> R) and its analytic gradient (n-vector).
+// The same for a scalar function (R^n -> R) and its analytic gradient (n-vector); the worst
+// entry is reported as (0, component).
 template <typename Function>
 JacobianComparison compareGradient(const Function& function, const Eigen::VectorXd& point,
                                    const Eigen::VectorXd& gradient) {
-  auto asVector = [&](const Eigen::VectorXd& x) {
-    return Eigen::VectorXd::Constant(1, function(x));
-  };
-  return compareJacobian(asVector, point, gradient.transpose());
+  JacobianComparison best;
+  for (double step : kFiniteDifferenceSteps) {
+    Eigen::MatrixXd numeric(1, point.size());
+    Eigen::VectorXd probe = point;
+    for (Eigen::Index component = 0; component < point.size(); ++component) {
+      const double above = point(component) + step;
+      const double below = point(component) - step;
+      probe(component) = above;
+      const double plus = function(probe);
+      probe(component) = below;
+      const double minus = function(probe);
+      probe(component) = point(component);
+      numeric(0, component) = (plus - minus) / (above - below);
+    }
+    keepBetter(numeric, gradient.transpose(), step, best);
+  }
+  return best;
 }
 
 // Largest entry difference over the largest |expected| entry.
@@ -133,7 +156,8 @@ inline Eigen::VectorXd uniformVector(std::mt19937& generator, Eigen::Index size,
                                      double high) {
   std::uniform_real_distribution<double> distribution(low, high);
   Eigen::VectorXd vector(size);
-  for (Eigen::Index i = 0; i < size; ++i) vector(i) = distribution(generator);
+  for (Eigen::Index i = 0; i < size; ++i)
+    vector(i) = distribution(generator);
   return vector;
 }
 
@@ -162,9 +186,9 @@ inline Eigen::Matrix3d randomRotation(std::mt19937& generator) {
 }  // namespace largesteps::testing
 
 // Checks a JacobianComparison against a tolerance; on failure the message names the worst entry.
-#define CHECK_JACOBIAN_CLOSE(comparisonExpression, tolerance)            \
-  do {                                                                   \
-    const auto& checkedComparison = (comparisonExpression);              \
-    INFO(checkedComparison.describe());                                  \
-    CHECK(checkedComparison.relativeError <= (tolerance));               \
+#define CHECK_JACOBIAN_CLOSE(comparisonExpression, tolerance) \
+  do {                                                        \
+    const auto& checkedComparison = (comparisonExpression);   \
+    INFO(checkedComparison.describe());                       \
+    CHECK(checkedComparison.relativeError <= (tolerance));    \
   } while (false)

@@ -26,14 +26,28 @@ PcgResult FilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& righ
   preconditioned_.resize(3 * n);
 
   // Start: dv = S dv_warm + (I - S) z, so the constraints hold from the first iterate.
-  filter.apply(velocityChange);
-  velocityChange += targetVelocityChange;
+  if (settings.warmStart) {
+    filter.apply(velocityChange);
+    velocityChange += targetVelocityChange;
+  } else {
+    velocityChange = targetVelocityChange;
+  }
 
-  // d0 = filter(b)^T P^-1 filter(b): the scale the tolerance is relative to.
-  residual_ = rightHandSide;
+  // d0 = S (b - A z) measured in P^-1: the residual of the cold start dv = z (Ascher & Boxerman
+  // 2003). The paper's filter(b) alone misses a system driven only by moving constraints
+  // (b = 0, z != 0), where it would stop at once with the wrong answer.
+  matrix.multiply(targetVelocityChange, product_);
+  residual_ = rightHandSide - product_;
   filter.apply(residual_);
   applyPreconditioner(residual_, preconditioned_);
   const double reference = residual_.dot(preconditioned_);
+  if (!(reference > 0.0)) {
+    // Nothing drives the free directions: the exact answer is dv = z.
+    velocityChange = targetVelocityChange;
+    PcgResult result;
+    result.converged = std::isfinite(reference);
+    return result;
+  }
 
   matrix.multiply(velocityChange, product_);
   residual_ = rightHandSide - product_;
@@ -46,12 +60,10 @@ PcgResult FilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& righ
   const double threshold = settings.tolerance * settings.tolerance * reference;
   auto finish = [&](bool converged) {
     result.converged = converged;
-    result.relativeResidual = reference > 0.0 ? std::sqrt(std::max(current, 0.0) / reference) : 0.0;
+    result.relativeResidual = std::sqrt(std::max(current, 0.0) / reference);
     return result;
   };
-  if (!(reference > 0.0) || current <= threshold) {
-    return finish(std::isfinite(current));
-  }
+  if (current <= threshold) return finish(std::isfinite(current));
   while (result.iterations < settings.maxIterations) {
     matrix.multiply(direction_, product_);
     filter.apply(product_);

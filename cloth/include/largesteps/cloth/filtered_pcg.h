@@ -12,11 +12,14 @@ namespace largesteps::cloth {
 
 struct PcgSettings {
   // Relative tolerance on the preconditioned residual: stop when
-  // r^T P^-1 r < tolerance^2 filter(b)^T P^-1 filter(b) (the paper's criterion).
+  // r^T P^-1 r < tolerance^2 r0^T P^-1 r0, r0 = S (b - A z) the residual of the cold start
+  // (the paper's criterion uses filter(b); see filtered_pcg.cpp for why r0).
   double tolerance = 1e-2;
   // A guard against a solve that will not converge, never a way to save time: reaching it is a
   // failed solve, and the step that asked for it is rejected and retried smaller.
   int maxIterations = 5000;
+  // Start from the previous step's dv (filtered) instead of from z alone.
+  bool warmStart = true;
 };
 
 struct PcgResult {
