@@ -28,3 +28,9 @@ largesteps_add_scene_test(adaptive_step_test adaptive_step_test.cpp)
 largesteps_add_scene_test(free_fall_test free_fall_test.cpp)
 largesteps_add_test(assembly_test assembly_test.cpp)
 largesteps_add_test(solver_test solver_test.cpp)
+largesteps_add_scene_test(determinism_test determinism_test.cpp)
+
+if(TARGET largesteps)
+  add_test(NAME command_line COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
+           $<TARGET_FILE:largesteps>)
+endif()

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Command-line tests of the largesteps program: bad arguments get a clear message and exit 2;
+# a run writes what it promises; two identical runs write identical files (timing columns aside).
+set -u
+program="$1"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+
+expect_usage_error() {  # expected-text arguments...
+  local expected="$1"
+  shift
+  "$program" "$@" >"$work/out" 2>"$work/err"
+  local status=$?
+  if [ "$status" -ne 2 ] || ! grep -qF -- "$expected" "$work/err"; then
+    echo "FAIL: largesteps $* -> exit $status, stderr: $(cat "$work/err")"
+    echo "      expected exit 2 and a message containing: $expected"
+    failures=$((failures + 1))
+  fi
+}
+
+expect_usage_error "unknown scene 'no-such-scene'" run no-such-scene
+expect_usage_error "--res expects a whole number" run hanging-sheet --res -5
+expect_usage_error "got 'abc'" run hanging-sheet --res abc
+expect_usage_error "--fps expects a number" run hanging-sheet --fps fast
+expect_usage_error "--frames expects a whole number" run hanging-sheet --frames 0
+expect_usage_error "--stiffness-scale expects a number" run hanging-sheet --stiffness-scale nan
+expect_usage_error "--integrator expects implicit or explicit" run hanging-sheet --integrator rk4
+expect_usage_error "unknown argument '--colour'" run hanging-sheet --colour red
+expect_usage_error "--out needs a value" run hanging-sheet --out
+expect_usage_error "needs a SCENE" run
+expect_usage_error "unknown command 'walk'" walk
+expect_usage_error "--json needs a value" bench --json
+
+# A run writes stats.csv with the promised columns, one row per frame, and one OBJ per frame.
+run_sheet() {  # directory
+  "$program" run hanging-sheet --res 8 --frames 5 --obj --quiet --out "$1"
+}
+if ! run_sheet "$work/a"; then
+  echo "FAIL: a short hanging-sheet run exited non-zero"
+  failures=$((failures + 1))
+fi
+header=$(head -n 1 "$work/a/stats.csv")
+for column in frame time steps rejected cg_iterations max_strain ms_step; do
+  if ! tr ',' '\n' <<<"$header" | grep -qx "$column"; then
+    echo "FAIL: stats.csv has no column '$column' (header: $header)"
+    failures=$((failures + 1))
+  fi
+done
+rows=$(($(wc -l <"$work/a/stats.csv") - 1))
+[ "$rows" -eq 5 ] || { echo "FAIL: stats.csv has $rows rows, expected 5"; failures=$((failures + 1)); }
+for frame in 0001 0005; do
+  [ -s "$work/a/frame_$frame.obj" ] || { echo "FAIL: frame_$frame.obj missing"; failures=$((failures + 1)); }
+done
+
+# Determinism: the same inputs give the same stats.csv apart from its ms_ columns, and the same
+# OBJ bytes.
+run_sheet "$work/b" || { echo "FAIL: second run exited non-zero"; failures=$((failures + 1)); }
+strip_timing() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) keep[i] = ($i !~ /^ms_/) }
+           { line = ""; for (i = 1; i <= NF; ++i) if (keep[i]) line = line $i ","; print line }' "$1"
+}
+if ! diff <(strip_timing "$work/a/stats.csv") <(strip_timing "$work/b/stats.csv") >/dev/null; then
+  echo "FAIL: two identical runs wrote different stats.csv (timing columns removed)"
+  failures=$((failures + 1))
+fi
+for obj in "$work"/a/frame_*.obj; do
+  if ! cmp -s "$obj" "$work/b/$(basename "$obj")"; then
+    echo "FAIL: $(basename "$obj") differs between two identical runs"
+    failures=$((failures + 1))
+  fi
+done
+
+if [ "$failures" -ne 0 ]; then
+  echo "$failures command-line checks failed"
+  exit 1
+fi
+echo "all command-line checks passed"
