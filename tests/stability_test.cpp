@@ -70,3 +70,17 @@ TEST_CASE("symplectic Euler is stable on the calibrated sheet when its steps are
   CHECK(run.failedFrames == 0);
   CHECK(run.peakStrain < 0.05);
 }
+
+TEST_CASE("the 1000x stiff sheet under the default adaptive stepper stays stable", "[stability]") {
+  // Regression: with a warm-started solve at the classic tolerance this sheet blew up once the
+  // stepper subdivided (strain above 100 within 16 frames). With the default cold start it holds.
+  samples::SceneOptions options;
+  options.stiffnessScale = 1000.0;
+  engine::Scene scene = samples::buildHangingSheet(options);
+  const engine::RunStatistics run = testing::runFrames(scene, 60);
+  CAPTURE(run.stepsPerFrame(), run.rejected, run.stepsAtFloor, run.peakStrain);
+  CHECK(run.failedFrames == 0);
+  CHECK(run.stepsAtFloor == 0);
+  CHECK(run.stepsPerFrame() <= 3.0);
+  CHECK(run.peakStrain < 0.1);
+}

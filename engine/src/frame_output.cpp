@@ -24,6 +24,7 @@ void StatsWriter::write(const FrameRecord& record) {
                 first.overBudget ? 1 : 0, p.msTotal, p.msForces, p.msAssembly, p.msSolve,
                 p.msIntegrate);
   file_ << line;
+  file_.flush();  // a run stopped part-way still leaves every finished frame on disk
 }
 
 void writeObj(const std::filesystem::path& path, const cloth::Cloth& cloth) {

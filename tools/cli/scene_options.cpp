@@ -9,7 +9,7 @@ const char* const kSceneFlagsHelp =
     "  --integrator NAME     implicit (default) or explicit\n"
     "  --stiffness-scale S   multiply the stretch stiffness\n"
     "  --tolerance T         relative tolerance of the filtered PCG\n"
-    "  --cold-start          start each solve from z instead of the previous dv\n"
+    "  --warm-start          start each solve from the previous dv (off: from z)\n"
     "  --stretch-limit L     largest stretch change a step may make before it is retried\n";
 
 bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
@@ -29,8 +29,8 @@ bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
     options.stiffnessScale = arguments.number(flag, 1e-6, 1e9);
   } else if (flag == "--tolerance") {
     options.cloth.solver.tolerance = arguments.number(flag, 1e-14, 1.0);
-  } else if (flag == "--cold-start") {
-    options.cloth.solver.warmStart = false;
+  } else if (flag == "--warm-start") {
+    options.cloth.solver.warmStart = true;
   } else if (flag == "--stretch-limit") {
     options.cloth.stepper.stretchChangeLimit = arguments.number(flag, 1e-6, 10.0);
   } else {

@@ -2,7 +2,7 @@
 // The paper's modified preconditioned conjugate gradient (its section 5.3): solves A dv = b on
 // the unconstrained subspace while (I - S_i) dv_i = z_i holds exactly at every iteration,
 // because every search direction is filtered and the start satisfies the constraints.
-// Preconditioner: the inverses of A's 3x3 diagonal blocks (block Jacobi). Warm start: the
+// Preconditioner: the inverses of A's 3x3 diagonal blocks (block Jacobi). Optional warm start: the
 // previous step's dv, filtered, plus z (Ascher & Boxerman 2003).
 
 #include "largesteps/cloth/block_sparse_matrix.h"
@@ -18,8 +18,12 @@ struct PcgSettings {
   // A guard against a solve that will not converge, never a way to save time: reaching it is a
   // failed solve, and the step that asked for it is rejected and retried smaller.
   int maxIterations = 5000;
-  // Start from the previous step's dv (filtered) instead of from z alone.
-  bool warmStart = true;
+  // Start from the previous step's dv (filtered, plus z) instead of from z alone (the paper).
+  // Off by default, by measurement: at the classic 1e-2 tolerance the warm start lets a solve
+  // stop close to the previous step's dv, which behaves like an explicit extrapolation of the
+  // stiff modes. The 1000x-stiff 32x32 sheet then blows up under adaptive steps (strain 128 by
+  // frame 16), while from z it holds at one step per frame (README, "Warm start").
+  bool warmStart = false;
 };
 
 struct PcgResult {
