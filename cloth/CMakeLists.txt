@@ -14,6 +14,7 @@ add_library(largesteps_cloth
   src/shear_energy.cpp
   src/step_profile.cpp
   src/stretch_energy.cpp
+  src/symmetric_block_matrix.cpp
   src/symplectic_euler.cpp
   src/triangle_mesh.cpp
 )

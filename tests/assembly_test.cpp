@@ -366,10 +366,10 @@ TEST_CASE("bending energy of a cylinder converges with the resolution", "[assemb
     energies.push_back(internalEnergy(*sheet.asset, sheet.model, positions));
     const double ratio = energies.back() / continuous;
     CAPTURE(resolution, energies.back(), continuous, ratio);
-    // Measured, not a rule of the method: on this grid only the edges along v bend (angle
-    // h/R), each with scale 3 |e|^2/(A + A) = 3, so the ratio is 3 (N - 2)/(N - 1): the
-    // interior density is 3 (k/2) kappa^2 and one column of edges is missing at the border.
-    CHECK(ratio == Approx(3.0 * (resolution - 2) / (resolution - 1)).epsilon(1e-3));
+    // On this grid only the edges along v bend (angle h/R), each with scale |e|^2/(A + A) = 1,
+    // so the ratio is (N - 2)/(N - 1): the interior density is exactly (k/2) kappa^2 (k is the
+    // bending modulus) and one column of edges is missing at the border.
+    CHECK(ratio == Approx(double(resolution - 2) / (resolution - 1)).epsilon(1e-3));
   }
   // Successive resolutions within 5%, the two finest within 3%. (16 against 64 differs by
   // 5.2%, all of it the missing border column: 14/15 against 62/63.)

@@ -70,7 +70,7 @@ std::shared_ptr<const ClothAsset> ClothAsset::fromMesh(const TriangleMesh& mesh)
       const double edgeLength = (mesh.restCoordinates[t][corner] -
                                  mesh.restCoordinates[t][(corner + 1) % 3]).norm();
       const double areas = asset->triangles_[found->second.triangle].restArea + constants.restArea;
-      bend.energyScale = 3.0 * edgeLength * edgeLength / areas;
+      bend.energyScale = edgeLength * edgeLength / areas;
       bend.restAngle = 0.0;
       asset->bends_.push_back(bend);
       couplings.emplace_back(found->second.opposite, opposite);

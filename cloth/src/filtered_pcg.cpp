@@ -15,10 +15,11 @@ void FilteredPcg::applyPreconditioner(const Vector& in, Vector& out) const {
 PcgResult FilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& rightHandSide,
                              const ParticleFilter& filter, const Vector& targetVelocityChange,
                              const PcgSettings& settings, Vector& velocityChange) {
-  const Index n = matrix.rows();
+  symmetric_.assign(matrix);
+  const Index n = symmetric_.rows();
   inverseDiagonal_.resize(n);
   for (Index i = 0; i < n; ++i) {
-    inverseDiagonal_[i] = Matrix3(matrix.diagonalBlock(i)).inverse();
+    inverseDiagonal_[i] = Matrix3(symmetric_.diagonalBlock(i)).inverse();
   }
   residual_.resize(3 * n);
   direction_.resize(3 * n);
@@ -36,7 +37,7 @@ PcgResult FilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& righ
   // d0 = S (b - A z) measured in P^-1: the residual of the cold start dv = z (Ascher & Boxerman
   // 2003). The paper's filter(b) alone misses a system driven only by moving constraints
   // (b = 0, z != 0), where it would stop at once with the wrong answer.
-  matrix.multiply(targetVelocityChange, product_);
+  symmetric_.multiply(targetVelocityChange, product_);
   residual_ = rightHandSide - product_;
   filter.apply(residual_);
   applyPreconditioner(residual_, preconditioned_);
@@ -49,10 +50,13 @@ PcgResult FilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& righ
     return result;
   }
 
-  matrix.multiply(velocityChange, product_);
-  residual_ = rightHandSide - product_;
-  filter.apply(residual_);
-  applyPreconditioner(residual_, direction_);
+  if (settings.warmStart) {
+    symmetric_.multiply(velocityChange, product_);
+    residual_ = rightHandSide - product_;
+    filter.apply(residual_);
+    applyPreconditioner(residual_, preconditioned_);
+  }
+  direction_ = preconditioned_;
   filter.apply(direction_);
   double current = residual_.dot(direction_);
 
@@ -64,23 +68,42 @@ PcgResult FilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& righ
     return result;
   };
   if (current <= threshold) return finish(std::isfinite(current));
+
+  double* solution = velocityChange.data();
+  double* residual = residual_.data();
+  double* direction = direction_.data();
+  double* product = product_.data();
+  double* preconditioned = preconditioned_.data();
   while (result.iterations < settings.maxIterations) {
-    matrix.multiply(direction_, product_);
+    // q = A c; c is filtered, so c^T S q = c^T q and the curvature comes with the product.
+    const double curvature = symmetric_.multiply(direction_, product_);
     filter.apply(product_);
-    const double curvature = direction_.dot(product_);
     if (!(curvature > 0.0)) {
       return finish(false);  // A is not positive definite on the free subspace, or NaN
     }
     const double step = current / curvature;
-    velocityChange += step * direction_;
-    residual_ -= step * product_;
-    applyPreconditioner(residual_, preconditioned_);
+    // One pass: dv += alpha c, r -= alpha q, s = P^-1 r, and r^T s.
     const double previous = current;
-    current = residual_.dot(preconditioned_);
+    current = 0.0;
+    for (Index i = 0; i < n; ++i) {
+      const Index k = 3 * i;
+      for (int axis = 0; axis < 3; ++axis) {
+        solution[k + axis] += step * direction[k + axis];
+        residual[k + axis] -= step * product[k + axis];
+      }
+      const Matrix3& inverse = inverseDiagonal_[i];
+      for (int row = 0; row < 3; ++row) {
+        const double value = inverse(row, 0) * residual[k] + inverse(row, 1) * residual[k + 1] +
+                             inverse(row, 2) * residual[k + 2];
+        preconditioned[k + row] = value;
+        current += residual[k + row] * value;
+      }
+    }
     ++result.iterations;
     if (!std::isfinite(current)) return finish(false);
     if (current <= threshold) return finish(true);
-    direction_ = preconditioned_ + (current / previous) * direction_;
+    const double beta = current / previous;
+    for (Index k = 0; k < 3 * n; ++k) direction[k] = preconditioned[k] + beta * direction[k];
     filter.apply(direction_);
   }
   return finish(false);

@@ -2,7 +2,8 @@
 // The paper's bend condition (its section 4.3): C = theta, the signed angle between the normals
 // of the two triangles of an interior edge (stencil in cloth_asset.h),
 //   sin theta = (nA x nB) . e^,  cos theta = nA . nB,
-//   E = s (k/2) (theta - theta0)^2,  s = 3 |e|^2 / (area A + area B)  (rest values).
+//   E = s (k/2) (theta - theta0)^2,  s = |e|^2 / (area A + area B)  (rest values, see
+//   cloth_asset.h: with it k is the bending modulus, energy (k/2) kappa^2 per m^2).
 // The gradient of theta is exact (a rigid rotation of either wing about the edge):
 //   dtheta/dx2 = -nA/hA, dtheta/dx3 = -nB/hB  (h: the heights of x2 and x3 over the edge),
 //   dtheta/dx0 = -(1 - tA) dtheta/dx2 - (1 - tB) dtheta/dx3,

@@ -37,9 +37,11 @@ struct TriangleConstants {
 // The bend condition is the signed angle between the normals of A and B (zero when flat).
 struct BendConstants {
   std::array<Index, 4> particles;  // x0, x1 (the edge), x2, x3 (the opposite corners)
-  // Resolution-independent energy scale 3 |e|^2 / (area A + area B) (dimensionless, rest
-  // values): with it the summed energy approximates an integral of squared curvature over the
-  // surface, the same at every mesh resolution (Grinspun et al. 2003, "Discrete shells").
+  // Resolution-independent energy scale |e|^2 / (area A + area B) (dimensionless, rest values).
+  // With it a grid sheet bent into a cylinder of curvature kappa stores (k/2) kappa^2 per m^2 of
+  // rest area at every resolution (tests/assembly_test.cpp measures it), so k is the bending
+  // modulus in N m. Grinspun et al. 2003 ("Discrete shells") weight theta^2 by |e|^2 over a
+  // third of the two areas, three times this scale.
   double energyScale;
   double restAngle;  // rad; zero because the rest shape is the flat (u, v) plane
   std::array<Index, 16> slots;  // matrix slot of block (a, b) at a * 4 + b

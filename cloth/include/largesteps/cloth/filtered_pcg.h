@@ -7,6 +7,7 @@
 
 #include "largesteps/cloth/block_sparse_matrix.h"
 #include "largesteps/cloth/constraints.h"
+#include "largesteps/cloth/symmetric_block_matrix.h"
 
 namespace largesteps::cloth {
 
@@ -42,6 +43,7 @@ class FilteredPcg {
  private:
   void applyPreconditioner(const Vector& in, Vector& out) const;
 
+  SymmetricBlockMatrix symmetric_;
   std::vector<Matrix3> inverseDiagonal_;
   Vector residual_, direction_, product_, preconditioned_;
 };
