@@ -128,9 +128,9 @@ int benchCommand(const std::vector<std::string>& list) {
   std::printf("largesteps bench: hanging-sheet, %d frames at %.0f fps, 1 thread, PCG tolerance %g\n",
               frames, options.framesPerSecond > 0 ? options.framesPerSecond : 30.0,
               options.cloth.solver.tolerance);
-  std::printf("%5s %9s %10s %10s %8s %9s %10s %10s %9s %9s %9s\n", "res", "particles",
-              "ms/frame", "p95", "steps/f", "cg/step", "assembly", "solve", "eigen/pcg",
-              "strain", "status");
+  std::printf("%5s %9s %9s %9s %8s %8s %8s %8s %9s %9s %8s %7s\n", "res", "particles",
+              "ms/frame", "p95", "steps/f", "cg/step", "forces", "assembly", "solve",
+              "eigen/pcg", "strain", "status");
   std::vector<BenchRun> runs;
   for (int resolution : resolutions) {
     runs.push_back(benchOne(options, resolution, frames));
@@ -138,16 +138,18 @@ int benchCommand(const std::vector<std::string>& list) {
     const auto& s = run.statistics;
     double pcgMs = 0, eigenMs = 0;
     for (const auto& c : run.comparisons) pcgMs += c.pcgMs, eigenMs += c.eigenMs;
-    std::printf("%5d %9d %10.3f %10.3f %8.2f %9.1f %10.3f %10.3f %9.2f %9.4f %9s\n",
+    std::printf("%5d %9d %9.3f %9.3f %8.2f %8.1f %8.3f %8.3f %9.3f %9.2f %8.4f %7s\n",
                 run.resolution, run.particles, s.msMedian, s.msP95, s.stepsPerFrame(),
-                s.cgIterationsPerStep(), s.msAssemblyMedian + s.msForcesMedian, s.msSolveMedian,
+                s.cgIterationsPerStep(), s.msForcesMedian, s.msAssemblyMedian, s.msSolveMedian,
                 pcgMs > 0 ? eigenMs / pcgMs : 0.0, s.finalStrain, run.failed ? "FAILED" : "ok");
     std::fflush(stdout);
   }
   const double exponent = fittedExponent(runs);
   std::printf("fitted exponent of ms per frame against particles: %.3f\n", exponent);
-  std::printf("(assembly = forces + assembly stages; eigen/pcg = time of Eigen's CG over ours on "
-              "the same captured systems, same final residual)\n");
+  std::printf("(forces, assembly, solve: median ms per frame of each stage; eigen/pcg: time of "
+              "Eigen's CG over ours on systems captured every %d frames, both from dv = z to the same "
+              "final residual; strain: largest | |w| - 1 | after the last frame)\n",
+              std::max(1, frames / 3));
 
   if (!jsonPath.empty()) {
     nlohmann::json json;
