@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -106,7 +107,7 @@ double fittedExponent(const std::vector<BenchRun>& runs) {
 int benchCommand(const std::vector<std::string>& list) {
   ArgumentList arguments("bench", list);
   samples::SceneOptions options;
-  std::string jsonPath;
+  std::string jsonPath = "output/bench.json";
   std::vector<int> resolutions;
   int frames = 60;
   while (!arguments.done()) {
@@ -151,7 +152,7 @@ int benchCommand(const std::vector<std::string>& list) {
               "final residual; strain: largest | |w| - 1 | after the last frame)\n",
               std::max(1, frames / 3));
 
-  if (!jsonPath.empty()) {
+  {
     nlohmann::json json;
     json["scene"] = "hanging-sheet";
     json["threads"] = 1;
@@ -175,6 +176,8 @@ int benchCommand(const std::vector<std::string>& list) {
       }
       json["runs"].push_back(entry);
     }
+    const std::filesystem::path parent = std::filesystem::path(jsonPath).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
     std::ofstream file(jsonPath);
     if (!file) throw std::runtime_error("cannot write " + jsonPath);
     file << json.dump(2) << "\n";

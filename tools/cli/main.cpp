@@ -17,7 +17,7 @@ void printUsage(std::FILE* stream) {
                "  largesteps run SCENE [--res N] [--frames N] [--fps F] [--out DIR] [--obj]\n"
                "                 [--integrator implicit|explicit] [--stiffness-scale S]\n"
                "                 [--tolerance T] [--stretch-limit L] [--budget MS] [--quiet]\n"
-               "  largesteps bench [--json FILE] [--frames N] [--res N]...\n"
+               "  largesteps bench [--json FILE (default output/bench.json)] [--frames N] [--res N]...\n"
                "  largesteps help\n"
                "scenes:\n");
   for (const auto& scene : largesteps::samples::builtInScenes()) {
