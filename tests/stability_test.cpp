@@ -34,7 +34,7 @@ TEST_CASE("implicit Euler stays finite and bounded at one step per frame with 10
   CHECK(run.failedFrames == 0);
   CHECK(run.steps == 90);
   CHECK(sheet.state().positions.allFinite());
-  CHECK(run.peakStrain < (tolerance < 1e-3 ? 0.05 : 5.0));
+  CHECK(run.peakStrain < (tolerance < 1e-3 ? 0.05 : 3.5));  // measured 0.019 and 2.88
   // Bounded: nothing flies away from the pinned edge at (0, 1.5, 0); the sheet is 1 m long.
   const cloth::Vector3 pinnedEdge(0.0, 1.5, 0.0);
   double farthest = 0.0;

@@ -54,7 +54,10 @@ FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& 
                                       std::vector<ParticleConstraint>& constraints,
                                       ClothState& state) {
   FrameProfile frame;
+  {
+  // The frame's time is taken in this scope so it is in `frame` before it is returned.
   StageTimer frameTimer(frame.msTotal);
+  CpuTimer frameCpuTimer(frame.cpuMsTotal);
   const double maxStep = settings.maxStepSize > 0.0 ? std::min(settings.maxStepSize, frameDuration)
                                                     : frameDuration;
   const double floor = maxStep / std::ldexp(1.0, settings.maxHalvings);
@@ -76,9 +79,11 @@ FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& 
       after_.measure(inputs.asset, candidate_.positions);
       step.maxStretchChange = after_.maxChangeFrom(before_);
     }
-    const bool atFloor = h <= floor * (1.0 + 1e-12) || !settings.adaptive;
+    const bool atFloor = h <= floor * (1.0 + 1e-12);
     if (!finite) {
       step.verdict = StepVerdict::RejectedNonFinite;
+    } else if (!settings.adaptive) {
+      step.verdict = StepVerdict::Accepted;  // fixed steps: only non-finite states are refused
     } else if (!step.solveConverged) {
       step.verdict = StepVerdict::RejectedSolveFailed;
     } else if (step.maxStretchChange > settings.stretchChangeLimit) {
@@ -87,7 +92,7 @@ FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& 
       step.verdict = StepVerdict::Accepted;
     }
 
-    if (step.verdict != StepVerdict::Accepted && !atFloor) {
+    if (step.verdict != StepVerdict::Accepted && !atFloor && settings.adaptive) {
       frame.add(step);
       state.nextStepSize = std::max(h / 2.0, floor);
       state.goodStepsInARow = 0;
@@ -101,12 +106,14 @@ FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& 
       state.lastVelocityChange.setZero();
       break;
     }
-    if (step.verdict != StepVerdict::Accepted) step.verdict = StepVerdict::AcceptedAtFloor;
+    const bool passedChecks = step.verdict == StepVerdict::Accepted;
+    if (!passedChecks) step.verdict = StepVerdict::AcceptedAtFloor;
     frame.add(step);
     const double goodSize = state.nextStepSize;
     std::swap(state, candidate_);
     state.nextStepSize = goodSize;
-    state.goodStepsInARow = candidate_.goodStepsInARow + 1;
+    // Only a step that passed its checks argues for a larger step.
+    state.goodStepsInARow = passedChecks ? candidate_.goodStepsInARow + 1 : 0;
     std::swap(before_, after_);
     advanceAnchors(constraints, h);
     remaining -= h;
@@ -117,6 +124,7 @@ FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& 
     }
   }
   frame.maxStrain = before_.maxStrain;
+  }
   return frame;
 }
 

@@ -57,6 +57,17 @@ std::string validateMesh(const TriangleMesh& mesh) {
       }
     }
   }
+  // A particle in no triangle has no mass and no force: the system would be singular there.
+  std::vector<bool> used(particleCount, false);
+  for (const auto& triangle : mesh.triangles) {
+    for (Index corner : triangle) used[corner] = true;
+  }
+  for (Index i = 0; i < particleCount; ++i) {
+    if (!used[i]) {
+      problem << "particle " << i << " belongs to no triangle";
+      return problem.str();
+    }
+  }
   return {};
 }
 

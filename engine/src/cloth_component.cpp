@@ -8,7 +8,7 @@ ClothComponent::ClothComponent(std::string name, std::unique_ptr<cloth::Cloth> c
 
 cloth::FrameProfile ClothComponent::tick(double framePeriod) {
   const cloth::FrameProfile profile = cloth_->advance(framePeriod);
-  lastFrameOverBudget_ = budgetMs_ > 0.0 && profile.msTotal > budgetMs_;
+  lastFrameOverBudget_ = budgetMs_ > 0.0 && profile.cpuMsTotal > budgetMs_;
   if (lastFrameOverBudget_) ++framesOverBudget_;
   return profile;
 }

@@ -8,7 +8,7 @@ namespace largesteps::engine {
 StatsWriter::StatsWriter(const std::filesystem::path& path) : file_(path) {
   if (!file_) throw std::runtime_error("cannot write " + path.string());
   file_ << "frame,time,steps,rejected,steps_at_floor,failed,cg_iterations,cg_residual_max,"
-           "smallest_step,max_strain,over_budget,ms_step,ms_forces,ms_assembly,ms_solve,"
+           "smallest_step,max_strain,over_budget,ms_step,ms_wall,ms_forces,ms_assembly,ms_solve,"
            "ms_integrate\n";
 }
 
@@ -18,10 +18,10 @@ void StatsWriter::write(const FrameRecord& record) {
   const cloth::FrameProfile& p = first.profile;
   char line[512];
   std::snprintf(line, sizeof line,
-                "%d,%.6f,%d,%d,%d,%d,%d,%.3e,%.6e,%.6e,%d,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+                "%d,%.6f,%d,%d,%d,%d,%d,%.3e,%.6e,%.6e,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
                 record.frame, record.time, p.steps, p.rejected, p.stepsAtFloor, p.failed ? 1 : 0,
                 p.cgIterations, p.cgResidualMax, p.smallestStep, p.maxStrain,
-                first.overBudget ? 1 : 0, p.msTotal, p.msForces, p.msAssembly, p.msSolve,
+                first.overBudget ? 1 : 0, p.cpuMsTotal, p.msTotal, p.msForces, p.msAssembly, p.msSolve,
                 p.msIntegrate);
   file_ << line;
   file_.flush();  // a run stopped part-way still leaves every finished frame on disk

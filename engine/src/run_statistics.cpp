@@ -21,7 +21,7 @@ RunStatistics RunRecorder::statistics() const {
   RunStatistics s;
   s.frames = static_cast<int>(frames_.size());
   s.framesOverBudget = framesOverBudget_;
-  std::vector<double> total, forces, assembly, solve, integrate;
+  std::vector<double> total, wall, forces, assembly, solve, integrate;
   for (const cloth::FrameProfile& f : frames_) {
     s.steps += f.steps;
     s.rejected += f.rejected;
@@ -32,9 +32,11 @@ RunStatistics RunRecorder::statistics() const {
     s.msAssemblyTotal += f.msAssembly;
     s.msSolveTotal += f.msSolve;
     s.msIntegrateTotal += f.msIntegrate;
-    s.msTotal += f.msTotal;
+    s.msTotal += f.cpuMsTotal;
+    s.msWallTotal += f.msTotal;
     s.peakStrain = std::max(s.peakStrain, f.maxStrain);
-    total.push_back(f.msTotal);
+    total.push_back(f.cpuMsTotal);
+    wall.push_back(f.msTotal);
     forces.push_back(f.msForces);
     assembly.push_back(f.msAssembly);
     solve.push_back(f.msSolve);
@@ -44,6 +46,7 @@ RunStatistics RunRecorder::statistics() const {
   s.msMedian = quantile(total, 0.5);
   s.msP95 = quantile(total, 0.95);
   s.msMax = quantile(total, 1.0);
+  s.msWallMedian = quantile(wall, 0.5);
   s.msMean = s.frames > 0 ? s.msTotal / s.frames : 0.0;
   s.msForcesMedian = quantile(forces, 0.5);
   s.msAssemblyMedian = quantile(assembly, 0.5);

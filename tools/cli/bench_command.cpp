@@ -163,6 +163,7 @@ int benchCommand(const std::vector<std::string>& list) {
           {"scene", "hanging-sheet"},         {"res", run.resolution},
           {"particles", run.particles},       {"frames", s.frames},
           {"ms_per_frame_median", s.msMedian}, {"ms_per_frame_p95", s.msP95},
+          {"ms_per_frame_wall_median", s.msWallMedian},
           {"steps_per_frame", s.stepsPerFrame()}, {"rejected", s.rejected},
           {"cg_iterations_mean", s.cgIterationsPerStep()},
           {"ms_forces_median", s.msForcesMedian}, {"ms_assembly_median", s.msAssemblyMedian},

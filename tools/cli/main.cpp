@@ -7,6 +7,7 @@
 
 #include "arguments.h"
 #include "commands.h"
+#include "scene_options.h"
 #include "scenes/built_in_scenes.h"
 
 namespace {
@@ -19,7 +20,9 @@ void printUsage(std::FILE* stream) {
                "                 [--tolerance T] [--stretch-limit L] [--budget MS] [--quiet]\n"
                "  largesteps bench [--json FILE (default output/bench.json)] [--frames N] [--res N]...\n"
                "  largesteps help\n"
-               "scenes:\n");
+               "scene flags (run and bench):\n%s"
+               "scenes:\n",
+               largesteps::tools::kSceneFlagsHelp);
   for (const auto& scene : largesteps::samples::builtInScenes()) {
     std::fprintf(stream, "  %-14s %s\n", scene.name.c_str(), scene.description.c_str());
   }

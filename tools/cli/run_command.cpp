@@ -66,11 +66,13 @@ void printSummary(const engine::Scene& scene, const cloth::Cloth& cloth,
               s.steps, s.stepsPerFrame(), s.rejected, s.stepsAtFloor);
   std::printf("  failed frames %d\n", s.failedFrames);
   std::printf("  CG            %.1f iterations per step\n", s.cgIterationsPerStep());
-  std::printf("  ms per frame  median %.3f, p95 %.3f, max %.3f\n", s.msMedian, s.msP95, s.msMax);
-  if (s.msTotal > 0.0) {
+  std::printf("  ms per frame  median %.3f, p95 %.3f, max %.3f (CPU); median %.3f wall-clock\n",
+              s.msMedian, s.msP95, s.msMax, s.msWallMedian);
+  if (s.msWallTotal > 0.0) {
+    const double wall = s.msWallTotal;
     std::printf("  time share    forces %.0f%%, assembly %.0f%%, solve %.0f%%, integrate %.0f%%\n",
-                100.0 * s.msForcesTotal / s.msTotal, 100.0 * s.msAssemblyTotal / s.msTotal,
-                100.0 * s.msSolveTotal / s.msTotal, 100.0 * s.msIntegrateTotal / s.msTotal);
+                100.0 * s.msForcesTotal / wall, 100.0 * s.msAssemblyTotal / wall,
+                100.0 * s.msSolveTotal / wall, 100.0 * s.msIntegrateTotal / wall);
   }
   std::printf("  strain        final %.4f, peak %.4f (largest | |w| - 1 |)\n", s.finalStrain,
               s.peakStrain);

@@ -25,7 +25,9 @@ struct StepperSettings {
   double stretchChangeLimit = 0.05;
   int maxHalvings = 10;      // floor = maxStepSize / 1024
   int growAfter = 4;         // good steps in a row before the step size doubles
-  bool adaptive = true;      // false: fixed steps of maxStepSize, no retries (for comparisons)
+  // false: fixed steps of maxStepSize with no retries, for comparisons; every finite step is
+  // accepted and a non-finite one fails the frame as at the floor.
+  bool adaptive = true;
 };
 
 // Per-triangle stretch (|wu|, |wv|) of a state, and the largest strain | |w| - 1 |.

@@ -35,7 +35,7 @@ class Cloth {
   // Advances simulated time by `duration` seconds (one frame).
   FrameProfile advance(double duration);
 
-  // Pins a particle where it is now (or to `anchor`), optionally moving at `velocity`.
+  // Pins a particle where it is now; addConstraint takes any pin, line or plane, moving or not.
   void pin(Index particle);
   void addConstraint(const ParticleConstraint& constraint);
   std::vector<ParticleConstraint>& constraints() { return constraints_; }

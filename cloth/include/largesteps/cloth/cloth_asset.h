@@ -38,9 +38,11 @@ struct TriangleConstants {
 struct BendConstants {
   std::array<Index, 4> particles;  // x0, x1 (the edge), x2, x3 (the opposite corners)
   // Resolution-independent energy scale |e|^2 / (area A + area B) (dimensionless, rest values).
-  // With it a grid sheet bent into a cylinder of curvature kappa stores (k/2) kappa^2 per m^2 of
-  // rest area at every resolution (tests/assembly_test.cpp measures it), so k is the bending
-  // modulus in N m. Grinspun et al. 2003 ("Discrete shells") weight theta^2 by |e|^2 over a
+  // With it a grid sheet bent into a cylinder of curvature kappa about a grid axis stores
+  // (k/2) kappa^2 per m^2 of rest area at every resolution, so k is the bending modulus in N m
+  // along the warp and weft. Bent about a diagonal the same sheet stores about 1.5 times that:
+  // an edge-based bending energy is anisotropic on a triangulated grid (tests/assembly_test.cpp
+  // measures both). Grinspun et al. 2003 ("Discrete shells") weight theta^2 by |e|^2 over a
   // third of the two areas, three times this scale.
   double energyScale;
   double restAngle;  // rad; zero because the rest shape is the flat (u, v) plane

@@ -1,7 +1,9 @@
 #pragma once
-// Adds the wall-clock milliseconds of a scope to a profile field.
+// Adds the milliseconds a scope took to a profile field: wall-clock (StageTimer) or CPU time of
+// the calling thread (CpuTimer, what a frame's CPU budget is measured in).
 
 #include <chrono>
+#include <ctime>
 
 namespace largesteps::cloth {
 
@@ -20,6 +22,23 @@ class StageTimer {
  private:
   double& milliseconds_;
   std::chrono::steady_clock::time_point start_;
+};
+
+class CpuTimer {
+ public:
+  explicit CpuTimer(double& milliseconds) : milliseconds_(milliseconds), start_(now()) {}
+  ~CpuTimer() { milliseconds_ += now() - start_; }
+  CpuTimer(const CpuTimer&) = delete;
+  CpuTimer& operator=(const CpuTimer&) = delete;
+
+ private:
+  static double now() {
+    timespec time{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &time);
+    return 1e3 * double(time.tv_sec) + 1e-6 * double(time.tv_nsec);
+  }
+  double& milliseconds_;
+  double start_;
 };
 
 }  // namespace largesteps::cloth

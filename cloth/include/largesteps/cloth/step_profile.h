@@ -1,6 +1,7 @@
 #pragma once
 // What one step and one frame cost and did: filled on every step, read by the engine, the
-// benchmarks and stats.csv. Times are wall-clock milliseconds on the calling thread.
+// benchmarks and stats.csv. Stage times are wall-clock milliseconds; the frame also carries the
+// CPU milliseconds of the calling thread, which its budget is measured against.
 
 namespace largesteps::cloth {
 
@@ -17,7 +18,7 @@ struct StepProfile {
   double msForces = 0.0;        // element forces and Jacobians
   double msAssembly = 0.0;      // A and b
   double msSolve = 0.0;         // filtered PCG
-  double msIntegrate = 0.0;     // new state and its checks
+  double msIntegrate = 0.0;     // the new state (the stepper's checks are not in any stage)
   int cgIterations = 0;
   double cgResidual = 0.0;      // relative, at the end of the solve
   bool solveConverged = true;
@@ -33,7 +34,8 @@ struct FrameProfile {
   int cgIterations = 0;          // over all attempted steps
   double cgResidualMax = 0.0;
   double msForces = 0.0, msAssembly = 0.0, msSolve = 0.0, msIntegrate = 0.0;
-  double msTotal = 0.0;          // the whole frame of this cloth
+  double msTotal = 0.0;          // wall-clock ms of the whole frame of this cloth
+  double cpuMsTotal = 0.0;       // CPU ms of the calling thread over the frame
   double smallestStep = 0.0;     // s
   double maxStrain = 0.0;        // largest | |w| - 1 | after the frame, over triangles and u, v
 

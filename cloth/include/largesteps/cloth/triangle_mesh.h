@@ -20,7 +20,8 @@ struct TriangleMesh {
 
 // Checks a mesh before an asset is built from it; returns an empty string when the mesh is fine,
 // otherwise a sentence naming the first problem (index out of range, degenerate rest triangle,
-// an edge shared by more than two triangles, non-finite values, sizes that disagree).
+// an edge shared by more than two triangles, a particle in no triangle, non-finite values,
+// sizes that disagree).
 std::string validateMesh(const TriangleMesh& mesh);
 
 // A rectangular sheet of resolution x resolution particles spanning width x height metres in the

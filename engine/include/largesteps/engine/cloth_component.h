@@ -1,5 +1,6 @@
 #pragma once
-// A cloth in the engine's frame loop: a named cloth::Cloth plus its per-frame CPU budget.
+// A cloth in the engine's frame loop: a named cloth::Cloth plus its per-frame CPU budget (ms of
+// CPU time on the thread that advances it; a frame over it is counted, nothing more yet).
 
 #include <memory>
 #include <string>

@@ -10,7 +10,8 @@
 namespace largesteps::engine {
 
 // stats.csv for a scene with one cloth (the first component); the timing columns are the ones
-// whose names start with "ms_" (everything else is deterministic).
+// whose names start with "ms_" (everything else is deterministic). ms_step is CPU ms of the
+// stepping thread over the frame, ms_wall the wall-clock ms, the stage columns wall-clock.
 class StatsWriter {
  public:
   explicit StatsWriter(const std::filesystem::path& path);

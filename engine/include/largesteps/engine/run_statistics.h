@@ -12,9 +12,12 @@ struct RunStatistics {
   int frames = 0;
   int steps = 0, rejected = 0, stepsAtFloor = 0, failedFrames = 0, framesOverBudget = 0;
   long cgIterations = 0;
-  double msMedian = 0.0, msP95 = 0.0, msMax = 0.0, msMean = 0.0;  // per frame
+  // Per frame, CPU ms of the stepping thread (steadier than wall-clock on a shared machine).
+  double msMedian = 0.0, msP95 = 0.0, msMax = 0.0, msMean = 0.0;
+  double msWallMedian = 0.0, msWallTotal = 0.0;  // the same frames, wall-clock
   double msForcesMedian = 0.0, msAssemblyMedian = 0.0, msSolveMedian = 0.0,
          msIntegrateMedian = 0.0;
+  // Stage times are wall-clock; msTotal is CPU.
   double msForcesTotal = 0.0, msAssemblyTotal = 0.0, msSolveTotal = 0.0, msIntegrateTotal = 0.0,
          msTotal = 0.0;
   double peakStrain = 0.0, finalStrain = 0.0;
