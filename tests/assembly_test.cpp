@@ -376,3 +376,44 @@ TEST_CASE("bending energy of a cylinder converges with the resolution", "[assemb
   CHECK(energies[0] == Approx(energies[1]).epsilon(0.05));
   CHECK(energies[1] == Approx(energies[2]).epsilon(0.03));
 }
+
+TEST_CASE("bending energy of a cylinder at an angle to the grid is resolution independent",
+          "[assembly][resolution]") {
+  // The unit sheet wrapped around an axis at `angle` to u in the (u, v) plane, radius 0.5 m:
+  // each particle is placed by its coordinate s across the axis (bent onto the circle) and t
+  // along it (kept), an isometry, so only bending has energy.
+  ClothMaterial material = undampedMaterial();
+  material.stretchStiffness = material.shearStiffness = 0.0;  // chords stretch slightly
+  const double radius = 0.5;
+  const double continuous = 0.5 * material.bendStiffness / (radius * radius) * 1.0;
+  for (const double degrees : {30.0, 45.0}) {
+    const double angle = degrees * std::numbers::pi / 180.0;
+    const Vector2 along(std::cos(angle), std::sin(angle));
+    const Vector2 across(-std::sin(angle), std::cos(angle));
+    const Vector3 along3(along.x(), along.y(), 0.0), across3(across.x(), across.y(), 0.0);
+    std::vector<double> ratios;
+    for (int resolution : {32, 64}) {
+      const Sheet sheet = makeSheet(unitSheet(resolution), material, HessianMode::Exact);
+      Vector positions = restPositions(sheet);
+      for (Index i = 0; i < sheet.asset->particleCount(); ++i) {
+        const Vector2 uv(positions(3 * i) - 0.5, positions(3 * i + 1) - 0.5);
+        const double s = uv.dot(across), t = uv.dot(along);
+        particle(positions, i) = t * along3 + radius * std::sin(s / radius) * across3 +
+                                 Vector3(0.0, 0.0, radius * (1.0 - std::cos(s / radius)));
+      }
+      ratios.push_back(internalEnergy(*sheet.asset, sheet.model, positions) / continuous);
+      const double ratio = ratios.back();
+      CAPTURE(degrees, resolution, ratio);
+      // Not a target: a measured property of the edge-based energy on this triangulation, which
+      // is anisotropic (about 0.98 along a grid axis, 1.37 at 30 degrees, 1.49 at 45 degrees at
+      // 64 x 64). Asserted so that a change of the bending model that alters it shows up here.
+      if (degrees == 45.0) {
+        CHECK(ratio > 1.2);
+        CHECK(ratio < 1.8);
+      }
+    }
+    // What we want in every direction: the energy does not depend on the resolution.
+    CAPTURE(degrees, ratios[0], ratios[1]);
+    CHECK(ratios[0] == Approx(ratios[1]).epsilon(0.05));
+  }
+}

@@ -4,9 +4,12 @@
 // a direct sparse LDL^T solve and Eigen's conjugate gradient, both from
 // largesteps/cloth/reference_solver.h. That reference path is itself checked here against a
 // dense solve built from toDense() and a dense filter. Constraint exactness,
-// (I - S_i) dv_i = z_i, must hold after every solve whatever the tolerance and iteration count.
+// (I - S_i) dv_i = z_i, must hold after every solve whatever the tolerance, iteration count and
+// start (cold from z, or warm). The symmetric upper-block copy of A that the PCG multiplies with
+// is checked against the full matrix, extra (contact-like) blocks included.
 
 #include <algorithm>
+#include <string>
 #include <tuple>
 
 #include <Eigen/Cholesky>
@@ -17,6 +20,7 @@
 #include "largesteps/cloth/filtered_pcg.h"
 #include "largesteps/cloth/force_model.h"
 #include "largesteps/cloth/reference_solver.h"
+#include "largesteps/cloth/symmetric_block_matrix.h"
 
 using namespace largesteps::cloth;
 using largesteps::testing::randomUnitVector;
@@ -371,4 +375,174 @@ TEST_CASE("filtered PCG solves a system driven only by the constraint targets",
     CAPTURE(result.converged, result.iterations, velocityChange.norm());
     CHECK(velocityChange.norm() < 1e-6);
   }
+}
+
+TEST_CASE("filtered PCG from a warm start holds the constraints exactly after every solve",
+          "[solver][pcg][constraints][warm-start]") {
+  // warmStart = true: the solver filters the given dv and adds z (filtered_pcg.cpp), so a warm
+  // start that violates the constraints must still leave (I - S_i) dv_i = z_i to round-off.
+  const ConstrainedSystem system = makeConstrainedSystem(12);
+  std::mt19937 generator(12);
+  for (const double tolerance : {1e-1, 1e-2, 1e-4}) {
+    for (const int maxIterations : {1, 3, 10}) {
+      const Vector warmStart = uniformVector(generator, system.size(), -1.0, 1.0);
+      REQUIRE(constraintViolation(system, warmStart) > 0.1);  // it does violate them
+      Vector velocityChange = warmStart;
+      FilteredPcg solver;
+      const PcgResult result =
+          solver.solve(system.matrix, system.rightHandSide, system.filter, system.target,
+                       {tolerance, maxIterations, true}, velocityChange);
+      // The same solve from a cold start, to show the warm start was used at all.
+      Vector coldStart = Vector::Zero(system.size());
+      solver.solve(system.matrix, system.rightHandSide, system.filter, system.target,
+                   {tolerance, maxIterations, false}, coldStart);
+      const double scale = std::max(velocityChange.lpNorm<Eigen::Infinity>(),
+                                    system.target.lpNorm<Eigen::Infinity>());
+      const double violation = constraintViolation(system, velocityChange);
+      const double fromColdStart = (velocityChange - coldStart).norm() / coldStart.norm();
+      CAPTURE(tolerance, maxIterations, result.iterations, result.converged, scale, violation,
+              fromColdStart);
+      CHECK(result.iterations <= maxIterations);
+      CHECK(violation <= 1e-12 * scale);
+      CHECK(fromColdStart > 1e-6);
+    }
+  }
+}
+
+TEST_CASE(
+    "filtered PCG from a warm start matches a direct solve, and from the answer stops at once",
+    "[solver][pcg][warm-start]") {
+  for (unsigned seed = 13; seed <= 15; ++seed) {
+    const ConstrainedSystem system = makeConstrainedSystem(seed);
+    const Vector direct = directSolve(system, system.rightHandSide);
+    std::mt19937 generator(seed);
+    SECTION("a random warm start, tolerance 1e-10, seed " + std::to_string(seed)) {
+      Vector velocityChange = uniformVector(generator, system.size(), -1.0, 1.0);
+      FilteredPcg solver;
+      const PcgResult result = solver.solve(system.matrix, system.rightHandSide, system.filter,
+                                            system.target, {1e-10, 5000, true}, velocityChange);
+      const double error = (velocityChange - direct).norm() / direct.norm();
+      CAPTURE(seed, result.iterations, result.relativeResidual, error);
+      CHECK(result.converged);
+      CHECK(result.relativeResidual <= 1e-10);
+      CHECK(error < 1e-7);
+    }
+    SECTION("the exact solution as warm start, seed " + std::to_string(seed)) {
+      const double tolerance = 1e-6;
+      FilteredPcg solver;
+      Vector velocityChange = direct;
+      const PcgResult warm = solver.solve(system.matrix, system.rightHandSide, system.filter,
+                                          system.target, {tolerance, 5000, true}, velocityChange);
+      // For contrast: from z the same tolerance takes many iterations.
+      Vector coldStart = Vector::Zero(system.size());
+      const PcgResult cold = solver.solve(system.matrix, system.rightHandSide, system.filter,
+                                          system.target, {tolerance, 5000, false}, coldStart);
+      const double error = (velocityChange - direct).norm() / direct.norm();
+      CAPTURE(seed, warm.iterations, warm.relativeResidual, cold.iterations, error);
+      CHECK(warm.converged);
+      CHECK(warm.iterations <= 1);
+      CHECK(cold.iterations > 10);
+      CHECK(error < 1e-9);
+    }
+  }
+}
+
+TEST_CASE("the symmetric upper-block copy multiplies as the full matrix, extra blocks included",
+          "[solver][matrix]") {
+  std::mt19937 generator(16);
+  ConstrainedSystem system = makeConstrainedSystem(16);
+  BlockSparseMatrix& matrix = system.matrix;
+  const Index n = system.asset->particleCount();
+  const Eigen::Index size = system.size();
+  const double blockScale = matrix.blockAt(0, 0).norm();
+  auto randomBlock = [&] {
+    return Matrix3(
+        blockScale * Eigen::Map<const Matrix3>(uniformVector(generator, 9, -1.0, 1.0).data()));
+  };
+  // Symmetric pairs (i, j) and (j, i) = value^T: two outside the pattern (one of them added
+  // twice, to accumulate), one inside it; and a symmetric block on the diagonal.
+  REQUIRE(matrix.pattern().findSlot(2, n - 3) == -1);
+  REQUIRE(matrix.pattern().findSlot(n - 6, 4) == -1);
+  REQUIRE(matrix.pattern().findSlot(7, 8) >= 0);
+  const std::tuple<Index, Index, int> pairs[] = {{2, n - 3, 2}, {n - 6, 4, 1}, {7, 8, 1}};
+  for (const auto& [row, column, times] : pairs) {
+    for (int repeat = 0; repeat < times; ++repeat) {
+      const Matrix3 value = randomBlock();
+      matrix.addExtraBlock(row, column, value);
+      matrix.addExtraBlock(column, row, value.transpose());
+    }
+  }
+  const Matrix3 diagonalExtra = randomBlock();
+  matrix.addExtraBlock(10, 10, diagonalExtra + diagonalExtra.transpose());
+  REQUIRE(matrix.extraBlocks().size() == 6);  // (7, 8), (8, 7) and (10, 10) are in the pattern
+  const Eigen::MatrixXd dense = matrix.toDense();
+  REQUIRE(relativeDifference(dense, dense.transpose()) < 1e-15);
+
+  SymmetricBlockMatrix symmetric;
+  symmetric.assign(matrix);
+  REQUIRE(symmetric.rows() == n);
+  double worstDiagonal = 0.0;
+  for (Index i = 0; i < n; ++i) {
+    worstDiagonal = std::max(worstDiagonal, relativeDifference(Matrix3(symmetric.diagonalBlock(i)),
+                                                               matrix.blockAt(i, i)));
+  }
+  CHECK(worstDiagonal < 1e-15);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Vector vector = uniformVector(generator, size, -1.0, 1.0);
+    Vector expected(size);
+    matrix.multiply(vector, expected);
+    Vector product = Vector::Constant(size, 1e30);  // stale contents must be overwritten
+    const double dot = symmetric.multiply(vector, product);
+    const double productError = relativeDifference(product, expected);
+    const double expectedDot = vector.dot(expected);
+    const double dotError = std::abs(dot - expectedDot) / std::abs(expectedDot);
+    CAPTURE(trial, productError, dot, expectedDot, dotError);
+    CHECK(productError < 1e-14);
+    CHECK(relativeDifference(product, dense * vector) < 1e-14);
+    CHECK(dotError < 1e-14);
+  }
+  // Reassigned from a matrix without the extra blocks, nothing of them stays behind.
+  const ConstrainedSystem plain = makeConstrainedSystem(16);
+  symmetric.assign(plain.matrix);
+  const Vector vector = uniformVector(generator, size, -1.0, 1.0);
+  Vector expected(size), product(size);
+  plain.matrix.multiply(vector, expected);
+  symmetric.multiply(vector, product);
+  CHECK(relativeDifference(product, expected) < 1e-14);
+  CHECK(relativeDifference(product, dense * vector) > 1e-3);  // the extras did change A x
+}
+
+TEST_CASE("filtered PCG matches a direct solve with a contact-like spring outside the pattern",
+          "[solver][pcg][matrix]") {
+  ConstrainedSystem system = makeConstrainedSystem(17);
+  const Index n = system.asset->particleCount();
+  const Vector withoutSpring = directSolve(system, system.rightHandSide);
+  // A spring of stiffness k between two far-apart free particles: [[K, -K], [-K, K]], K = k I,
+  // positive semidefinite, so A stays symmetric positive definite. Stiff enough to matter.
+  const Index first = 1, second = n - 2;
+  REQUIRE(system.matrix.pattern().findSlot(first, second) == -1);
+  REQUIRE(std::find(system.filter.particles.begin(), system.filter.particles.end(), first) ==
+          system.filter.particles.end());
+  REQUIRE(std::find(system.filter.particles.begin(), system.filter.particles.end(), second) ==
+          system.filter.particles.end());
+  const Matrix3 spring = 2.0 * system.matrix.blockAt(first, first).norm() * Matrix3::Identity();
+  system.matrix.addExtraBlock(first, first, spring);
+  system.matrix.addExtraBlock(second, second, spring);
+  system.matrix.addExtraBlock(first, second, -spring);
+  system.matrix.addExtraBlock(second, first, -spring);
+  REQUIRE(system.matrix.extraBlocks().size() == 2);
+
+  const Vector direct = directSolve(system, system.rightHandSide);
+  const double springEffect = (direct - withoutSpring).norm() / direct.norm();
+  FilteredPcg solver;
+  Vector velocityChange = Vector::Zero(system.size());
+  const PcgResult result = solver.solve(system.matrix, system.rightHandSide, system.filter,
+                                        system.target, {1e-10, 5000}, velocityChange);
+  const double error = (velocityChange - direct).norm() / direct.norm();
+  CAPTURE(result.iterations, result.relativeResidual, error, springEffect);
+  CHECK(springEffect > 1e-3);  // the spring changes the answer, so dropping it would show
+  CHECK(result.converged);
+  CHECK(result.relativeResidual <= 1e-10);
+  CHECK(error < 1e-7);
+  CHECK(constraintViolation(system, velocityChange) < 1e-12 * direct.lpNorm<Eigen::Infinity>());
 }
