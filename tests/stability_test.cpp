@@ -23,9 +23,10 @@ engine::Scene stiffSheet(cloth::IntegratorKind integrator, double tolerance = 1e
 
 TEST_CASE("implicit Euler stays finite and bounded at one step per frame with 1000x stretch",
           "[stability]") {
-  // At the classic 1e-2 tolerance the stiff solve is inexact enough to crumple the sheet
-  // (measured: peak strain 2.9 at 16x16, see README), yet it never blows up; at 1e-4 it also keeps
-  // its strain small.
+  // Both the classic 1e-2 tolerance and a tight 1e-4 keep it finite, bounded and within a few
+  // percent of strain (measured 0.021 and 0.020 at 16x16). Before the bending scale became the
+  // modulus (three times softer) the 1e-2 solve crumpled this sheet to a strain of 2.9; the
+  // stepper's strainLimit now refuses such a state outright.
   const double tolerance = GENERATE(1e-2, 1e-4);
   engine::Scene scene = stiffSheet(cloth::IntegratorKind::ImplicitEuler, tolerance);
   cloth::Cloth& sheet = testing::firstCloth(scene);
@@ -34,7 +35,7 @@ TEST_CASE("implicit Euler stays finite and bounded at one step per frame with 10
   CHECK(run.failedFrames == 0);
   CHECK(run.steps == 90);
   CHECK(sheet.state().positions.allFinite());
-  CHECK(run.peakStrain < (tolerance < 1e-3 ? 0.05 : 3.5));  // measured 0.019 and 2.88
+  CHECK(run.peakStrain < 0.05);
   // Bounded: nothing flies away from the pinned edge at (0, 1.5, 0); the sheet is 1 m long.
   const cloth::Vector3 pinnedEdge(0.0, 1.5, 0.0);
   double farthest = 0.0;
@@ -49,10 +50,11 @@ TEST_CASE("symplectic Euler diverges at the same step on the same stiff sheet", 
   cloth::Cloth& sheet = testing::firstCloth(scene);
   const engine::RunStatistics run = testing::runFrames(scene, 30);
   CAPTURE(run.failedFrames, run.peakStrain);
-  // Diverged: either a step became non-finite (never written out: the frame failed) or the
-  // strain exploded.
-  CHECK((run.failedFrames > 0 || run.peakStrain > 1.0));
-  CHECK(sheet.state().positions.allFinite());  // the bad state was never written
+  // Diverged: a step became non-finite or stretched beyond the stepper's strainLimit, was refused
+  // (the frame failed) and never written.
+  CHECK(run.failedFrames > 0);
+  CHECK(run.peakStrain <= sheet.settings().stepper.strainLimit);
+  CHECK(sheet.state().positions.allFinite());
 }
 
 TEST_CASE("symplectic Euler is stable on the calibrated sheet when its steps are small enough",

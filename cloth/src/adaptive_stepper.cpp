@@ -82,6 +82,8 @@ FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& 
     const bool atFloor = h <= floor * (1.0 + 1e-12);
     if (!finite) {
       step.verdict = StepVerdict::RejectedNonFinite;
+    } else if (after_.maxStrain > settings.strainLimit) {
+      step.verdict = StepVerdict::RejectedOverstretched;
     } else if (!settings.adaptive) {
       step.verdict = StepVerdict::Accepted;  // fixed steps: only non-finite states are refused
     } else if (!step.solveConverged) {
@@ -98,8 +100,10 @@ FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& 
       state.goodStepsInARow = 0;
       continue;
     }
-    if (step.verdict == StepVerdict::RejectedNonFinite) {
-      // Nothing non-finite is ever written: keep the last good positions, stop the motion.
+    if (step.verdict == StepVerdict::RejectedNonFinite ||
+        step.verdict == StepVerdict::RejectedOverstretched) {
+      // Nothing non-finite or wildly stretched is ever written: keep the last good positions,
+      // stop the motion.
       frame.add(step);
       frame.failed = true;
       state.velocities.setZero();

@@ -5,9 +5,12 @@
 // is not finite, or the solve failed, the candidate is thrown away and the step is retried at
 // half the size. After a run of good steps the size doubles again, up to the maximum.
 //
+// A candidate that is not finite, or stretches any triangle beyond strainLimit, is refused
+// outright: such a state is never written.
+//
 // The floor: the step size never goes below maxStepSize / 2^maxHalvings. A candidate that fails
-// its checks at the floor is still accepted when it is finite (counted in
-// FrameProfile::stepsAtFloor, so a run shows it); a non-finite one at the floor is never
+// its checks at the floor is still accepted when it is finite and within strainLimit (counted
+// in FrameProfile::stepsAtFloor, so a run shows it); a refused one at the floor is never
 // written: the frame stops there, the state stays at the last good step with its velocities
 // zeroed, and FrameProfile::failed is set.
 
@@ -23,10 +26,14 @@ struct StepperSettings {
   // Measured on hanging-sheet 32x32 at 30 fps (README, "Adaptive steps"): 0.05 leaves the
   // gentle swing at one step per frame and catches the violent starts.
   double stretchChangeLimit = 0.05;
+  // Largest | |w| - 1 | any state may have (dimensionless): beyond it a triangle is stretched
+  // to more than twice its rest length, which no cloth survives; such a state is refused like
+  // a non-finite one, whatever the step size.
+  double strainLimit = 1.0;
   int maxHalvings = 10;      // floor = maxStepSize / 1024
   int growAfter = 4;         // good steps in a row before the step size doubles
-  // false: fixed steps of maxStepSize with no retries, for comparisons; every finite step is
-  // accepted and a non-finite one fails the frame as at the floor.
+  // false: fixed steps of maxStepSize with no retries, for comparisons; every step that is
+  // finite and within strainLimit is accepted, any other fails the frame as at the floor.
   bool adaptive = true;
 };
 

@@ -10,6 +10,7 @@ enum class StepVerdict {
   AcceptedAtFloor,       // failed a check at the smallest step size, accepted because finite
   RejectedStretch,       // a triangle's stretch changed by more than the limit
   RejectedNonFinite,     // the candidate state has a NaN or infinity
+  RejectedOverstretched,  // a triangle's | |w| - 1 | exceeds StepperSettings::strainLimit
   RejectedSolveFailed,   // the linear solve did not converge
 };
 
@@ -30,7 +31,7 @@ struct FrameProfile {
   int steps = 0;                 // accepted steps (the frame's time was covered by these)
   int rejected = 0;              // steps thrown away and retried smaller
   int stepsAtFloor = 0;          // steps accepted at the floor despite a failed check
-  bool failed = false;           // a step at the floor was non-finite; the frame stopped there
+  bool failed = false;           // a step at the floor was refused; the frame stopped there
   int cgIterations = 0;          // over all attempted steps
   double cgResidualMax = 0.0;
   double msForces = 0.0, msAssembly = 0.0, msSolve = 0.0, msIntegrate = 0.0;
