@@ -10,7 +10,10 @@ const char* const kSceneFlagsHelp =
     "  --stiffness-scale S   multiply the stretch stiffness\n"
     "  --tolerance T         relative tolerance of the filtered PCG\n"
     "  --warm-start          start each solve from the previous dv (off: from z)\n"
-    "  --stretch-limit L     largest stretch change a step may make before it is retried\n";
+    "  --stretch-limit L     largest stretch change a step may make before it is retried\n"
+    "  --max-halvings N      the smallest step is one frame / 2^N (default 10)\n"
+    "  --fixed-steps         one step per frame, no retries (for comparisons)\n"
+    "  --max-iterations N    guard on the PCG (a solve reaching it is a failed step)\n";
 
 bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
                     samples::SceneOptions& options) {
@@ -31,6 +34,12 @@ bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
     options.cloth.solver.tolerance = arguments.number(flag, 1e-14, 1.0);
   } else if (flag == "--warm-start") {
     options.cloth.solver.warmStart = true;
+  } else if (flag == "--max-iterations") {
+    options.cloth.solver.maxIterations = arguments.wholeNumber(flag, 1, 1000000);
+  } else if (flag == "--max-halvings") {
+    options.cloth.stepper.maxHalvings = arguments.wholeNumber(flag, 0, 40);
+  } else if (flag == "--fixed-steps") {
+    options.cloth.stepper.adaptive = false;
   } else if (flag == "--stretch-limit") {
     options.cloth.stepper.stretchChangeLimit = arguments.number(flag, 1e-6, 10.0);
   } else {
