@@ -13,7 +13,9 @@ add_library(largesteps_test_support INTERFACE)
 target_include_directories(largesteps_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(largesteps_test_support INTERFACE largesteps::cloth)
 
-largesteps_add_test(energy_test energy_test.cpp)
+largesteps_add_test(membrane_energy_test membrane_energy_test.cpp)
+largesteps_add_test(bend_energy_test bend_energy_test.cpp)
+largesteps_add_test(element_invariants_test element_invariants_test.cpp)
 
 # Scene-level tests build their scenes with the program's own builders.
 add_library(largesteps_scene_test_support INTERFACE)
@@ -28,7 +30,8 @@ largesteps_add_scene_test(stability_test stability_test.cpp)
 largesteps_add_scene_test(adaptive_step_test adaptive_step_test.cpp)
 largesteps_add_scene_test(free_fall_test free_fall_test.cpp)
 largesteps_add_test(assembly_test assembly_test.cpp)
-largesteps_add_test(solver_test solver_test.cpp)
+largesteps_add_test(block_matrix_test block_matrix_test.cpp)
+largesteps_add_test(filtered_pcg_test filtered_pcg_test.cpp)
 largesteps_add_scene_test(determinism_test determinism_test.cpp)
 largesteps_add_scene_test(constraint_step_test constraint_step_test.cpp)
 
