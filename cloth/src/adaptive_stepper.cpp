@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "largesteps/cloth/force_model.h"
 #include "largesteps/cloth/stage_timer.h"
 
 namespace largesteps::cloth {
@@ -11,13 +12,8 @@ void StretchMeasure::measure(const ClothAsset& asset, const Vector& positions) {
   const auto& triangles = asset.triangles();
   stretch.resize(2 * triangles.size());
   maxStrain = 0.0;
-  const Vector still = Vector::Zero(0);
   for (std::size_t t = 0; t < triangles.size(); ++t) {
-    Vector3 wu = Vector3::Zero(), wv = Vector3::Zero();
-    for (int corner = 0; corner < 3; ++corner) {
-      wu += triangles[t].dwu[corner] * particle(positions, triangles[t].particles[corner]);
-      wv += triangles[t].dwv[corner] * particle(positions, triangles[t].particles[corner]);
-    }
+    const auto [wu, wv] = deformationGradient(triangles[t], positions);
     stretch[2 * t] = wu.norm();
     stretch[2 * t + 1] = wv.norm();
     // Written so that a NaN stretch makes maxStrain NaN rather than being skipped by max().
@@ -55,9 +51,18 @@ FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& 
                                       ClothState& state) {
   FrameProfile frame;
   {
-  // The frame's time is taken in this scope so it is in `frame` before it is returned.
-  StageTimer frameTimer(frame.msTotal);
-  CpuTimer frameCpuTimer(frame.cpuMsTotal);
+    // Timed in this scope so that the times are in `frame` before it is returned.
+    StageTimer frameTimer(frame.msTotal);
+    CpuTimer frameCpuTimer(frame.cpuMsTotal);
+    coverFrame(integrator, inputs, settings, frameDuration, constraints, state, frame);
+  }
+  return frame;
+}
+
+void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& inputs,
+                                 const StepperSettings& settings, double frameDuration,
+                                 std::vector<ParticleConstraint>& constraints, ClothState& state,
+                                 FrameProfile& frame) {
   const double maxStep = settings.maxStepSize > 0.0 ? std::min(settings.maxStepSize, frameDuration)
                                                     : frameDuration;
   const double floor = maxStep / std::ldexp(1.0, settings.maxHalvings);
@@ -128,8 +133,6 @@ FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& 
     }
   }
   frame.maxStrain = before_.maxStrain;
-  }
-  return frame;
 }
 
 }  // namespace largesteps::cloth

@@ -20,18 +20,23 @@ void ElementBuffers::resize(const ClothAsset& asset) {
   bendMatrix.resize(asset.bends().size());
 }
 
+std::pair<Vector3, Vector3> deformationGradient(const TriangleConstants& triangle,
+                                                const Vector& positions) {
+  Vector3 wu = Vector3::Zero(), wv = Vector3::Zero();
+  for (int corner = 0; corner < 3; ++corner) {
+    const auto x = particle(positions, triangle.particles[corner]);
+    wu += triangle.dwu[corner] * x;
+    wv += triangle.dwv[corner] * x;
+  }
+  return {wu, wv};
+}
+
 TriangleDeformation triangleDeformation(const TriangleConstants& triangle, const Vector& positions,
                                         const Vector& velocities) {
-  TriangleDeformation deformation{Vector3::Zero(), Vector3::Zero(), Vector3::Zero(),
-                                  Vector3::Zero()};
-  for (int corner = 0; corner < 3; ++corner) {
-    const Index p = triangle.particles[corner];
-    deformation.wu += triangle.dwu[corner] * particle(positions, p);
-    deformation.wv += triangle.dwv[corner] * particle(positions, p);
-    deformation.wuRate += triangle.dwu[corner] * particle(velocities, p);
-    deformation.wvRate += triangle.dwv[corner] * particle(velocities, p);
-  }
-  return deformation;
+  // F is linear in the corners, so its rate is the same map applied to the velocities.
+  const auto [wu, wv] = deformationGradient(triangle, positions);
+  const auto [wuRate, wvRate] = deformationGradient(triangle, velocities);
+  return {wu, wv, wuRate, wvRate};
 }
 
 namespace {

@@ -52,6 +52,11 @@ class AdaptiveStepper {
                        std::vector<ParticleConstraint>& constraints, ClothState& state);
 
  private:
+  void coverFrame(Integrator& integrator, const StepInputs& inputs,
+                  const StepperSettings& settings, double frameDuration,
+                  std::vector<ParticleConstraint>& constraints, ClothState& state,
+                  FrameProfile& frame);
+
   ClothState candidate_;
   StretchMeasure before_, after_;
 };

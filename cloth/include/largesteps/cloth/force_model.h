@@ -14,6 +14,7 @@
 // Linearised backward Euler (the paper's equation 15 with the y term of equation 18) uses
 // (1, h, h^2, h, h) with w = h v0 + y:  A = M + h D + h^2 K,  b = h (f0 - K (h v0 + y)).
 
+#include <utility>
 #include <vector>
 
 #include "largesteps/cloth/bend_energy.h"
@@ -58,6 +59,10 @@ struct ElementBuffers {
 
   void resize(const ClothAsset& asset);
 };
+
+// F = [wu wv] of one triangle (the paper's equation 9).
+std::pair<Vector3, Vector3> deformationGradient(const TriangleConstants& triangle,
+                                                const Vector& positions);
 
 // F and its rate for one triangle.
 TriangleDeformation triangleDeformation(const TriangleConstants& triangle, const Vector& positions,
