@@ -31,6 +31,27 @@ expect_usage_error "--out needs a value" run hanging-sheet --out
 expect_usage_error "needs a SCENE" run
 expect_usage_error "unknown command 'walk'" walk
 expect_usage_error "--json needs a value" bench --json
+expect_usage_error "takes one SCENE, got 'hanging-sheet' and 'free-fall'" run hanging-sheet free-fall
+expect_usage_error "--res expects a whole number from 3 to 256" run hanging-sheet --res 1024
+
+# An output that cannot be written is an error with its own status (3), not a silent success.
+expect_status() {  # status expected-text arguments...
+  local status="$1" expected="$2"
+  shift 2
+  "$program" "$@" >"$work/out" 2>"$work/err"
+  local got=$?
+  if [ "$got" -ne "$status" ] || ! grep -qF -- "$expected" "$work/err"; then
+    echo "FAIL: largesteps $* -> exit $got, stderr: $(cat "$work/err")"
+    echo "      expected exit $status and a message containing: $expected"
+    failures=$((failures + 1))
+  fi
+}
+expect_status 3 "error" run hanging-sheet --res 4 --frames 1 --out /proc/largesteps-test
+if [ -w /dev/full ]; then
+  mkdir -p "$work/full"
+  ln -s /dev/full "$work/full/stats.csv"
+  expect_status 3 "cannot write" run hanging-sheet --res 4 --frames 2 --quiet --out "$work/full"
+fi
 
 # A run writes stats.csv with the promised columns, one row per frame, and one OBJ per frame.
 run_sheet() {  # directory
@@ -52,6 +73,12 @@ rows=$(($(wc -l <"$work/a/stats.csv") - 1))
 for frame in 0001 0005; do
   [ -s "$work/a/frame_$frame.obj" ] || { echo "FAIL: frame_$frame.obj missing"; failures=$((failures + 1)); }
 done
+
+# A shorter run into the same folder leaves no OBJ of the longer one behind.
+"$program" run hanging-sheet --res 8 --frames 2 --obj --quiet --out "$work/a" >/dev/null
+count=$(ls "$work"/a/frame_*.obj | wc -l)
+[ "$count" -eq 2 ] || { echo "FAIL: $count OBJ files after a 2-frame run in a used folder"; failures=$((failures + 1)); }
+run_sheet "$work/a" >/dev/null
 
 # Determinism: the same inputs give the same stats.csv apart from its ms_ columns, and the same
 # OBJ bytes.

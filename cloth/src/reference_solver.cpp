@@ -90,17 +90,25 @@ ReferenceSolveResult solveEigenConjugateGradient(const BlockSparseMatrix& matrix
                                                  double tolerance, int maxIterations) {
   const PrefilteredSystem system =
       prefilteredSystem(matrix, rightHandSide, filter, targetVelocityChange);
+  ReferenceSolveResult result;
+  result.velocityChange = solveEigenConjugateGradient(
+      system, targetVelocityChange, tolerance, maxIterations, result.iterations, result.succeeded);
+  result.relativeResidual = filteredRelativeResidual(matrix, rightHandSide, filter,
+                                                     targetVelocityChange, result.velocityChange);
+  return result;
+}
+
+Vector solveEigenConjugateGradient(const PrefilteredSystem& system,
+                                   const Vector& targetVelocityChange, double tolerance,
+                                   int maxIterations, int& iterations, bool& succeeded) {
   Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper> solver;
   solver.setTolerance(tolerance);
   solver.setMaxIterations(maxIterations);
   solver.compute(system.matrix);
-  ReferenceSolveResult result;
-  result.velocityChange = solver.solve(system.rightHandSide) + targetVelocityChange;
-  result.iterations = static_cast<int>(solver.iterations());
-  result.succeeded = solver.info() == Eigen::Success;
-  result.relativeResidual = filteredRelativeResidual(matrix, rightHandSide, filter,
-                                                     targetVelocityChange, result.velocityChange);
-  return result;
+  Vector velocityChange = solver.solve(system.rightHandSide) + targetVelocityChange;
+  iterations = static_cast<int>(solver.iterations());
+  succeeded = solver.info() == Eigen::Success;
+  return velocityChange;
 }
 
 }  // namespace largesteps::cloth

@@ -5,7 +5,7 @@
 
 namespace largesteps::engine {
 
-StatsWriter::StatsWriter(const std::filesystem::path& path) : file_(path) {
+StatsWriter::StatsWriter(const std::filesystem::path& path) : path_(path), file_(path) {
   if (!file_) throw std::runtime_error("cannot write " + path.string());
   file_ << "frame,time,steps,rejected,steps_at_floor,failed,cg_iterations,cg_residual_max,"
            "smallest_step,max_strain,over_budget,ms_step,ms_wall,ms_forces,ms_assembly,ms_solve,"
@@ -25,6 +25,7 @@ void StatsWriter::write(const FrameRecord& record) {
                 p.msIntegrate);
   file_ << line;
   file_.flush();  // a run stopped part-way still leaves every finished frame on disk
+  if (!file_) throw std::runtime_error("cannot write " + path_.string());
 }
 
 void writeObj(const std::filesystem::path& path, const cloth::Cloth& cloth) {
@@ -44,7 +45,8 @@ void writeObj(const std::filesystem::path& path, const cloth::Cloth& cloth) {
     const std::size_t uv = 3 * t + 1;
     std::fprintf(file, "f %d/%zu %d/%zu %d/%zu\n", p[0] + 1, uv, p[1] + 1, uv + 1, p[2] + 1, uv + 2);
   }
-  std::fclose(file);
+  const bool written = std::ferror(file) == 0;
+  if (std::fclose(file) != 0 || !written) throw std::runtime_error("cannot write " + path.string());
 }
 
 }  // namespace largesteps::engine

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -48,12 +49,16 @@ SolverComparison compareSolvers(const cloth::ImplicitEuler& implicit,
   comparison.pcgIterations = result.iterations;
   comparison.pcgResidual = cloth::filteredRelativeResidual(matrix, b, filter, z, velocityChange);
 
+  // Eigen's side: the prefiltered system is built outside the timer (our PCG applies the filter
+  // as it goes, so building S A S is a cost of this comparison, not of a CG).
+  const cloth::PrefilteredSystem system = cloth::prefilteredSystem(matrix, b, filter, z);
+  bool succeeded = false;
   start = Clock::now();
-  const cloth::ReferenceSolveResult eigen = cloth::solveEigenConjugateGradient(
-      matrix, b, filter, z, comparison.pcgResidual, settings.maxIterations);
+  const cloth::Vector eigen = cloth::solveEigenConjugateGradient(
+      system, z, comparison.pcgResidual, settings.maxIterations, comparison.eigenIterations,
+      succeeded);
   comparison.eigenMs = millisecondsSince(start);
-  comparison.eigenIterations = eigen.iterations;
-  comparison.eigenResidual = eigen.relativeResidual;
+  comparison.eigenResidual = cloth::filteredRelativeResidual(matrix, b, filter, z, eigen);
   return comparison;
 }
 
@@ -98,8 +103,10 @@ double fittedExponent(const std::vector<BenchRun>& runs) {
     const double x = std::log(double(run.particles)), y = std::log(run.statistics.msMedian);
     sx += x, sy += y, sxx += x * x, sxy += x * y, ++n;
   }
-  if (n < 2) return 0.0;
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  const double spread = n * sxx - sx * sx;
+  // Fewer than two different sizes: no exponent can be fitted.
+  if (n < 2 || !(spread > 1e-12)) return std::numeric_limits<double>::quiet_NaN();
+  return (n * sxy - sx * sy) / spread;
 }
 
 }  // namespace
@@ -115,7 +122,7 @@ int benchCommand(const std::vector<std::string>& list) {
     if (flag == "--json") {
       jsonPath = arguments.value(flag);
     } else if (flag == "--res") {
-      resolutions.push_back(arguments.wholeNumber(flag, 3, 1024));
+      resolutions.push_back(arguments.wholeNumber(flag, 3, 256));
     } else if (flag == "--frames") {
       frames = arguments.wholeNumber(flag, 1, 100000);
     } else if (flag != "--res" && parseSceneFlag(flag, arguments, options)) {
@@ -125,6 +132,13 @@ int benchCommand(const std::vector<std::string>& list) {
     }
   }
   if (resolutions.empty()) resolutions = {16, 32, 64, 128};
+  {
+    // Find out now, not after minutes of benchmarking, that the JSON cannot be written.
+    const std::filesystem::path parent = std::filesystem::path(jsonPath).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    std::ofstream probe(jsonPath, std::ios::app);
+    if (!probe) throw std::runtime_error("cannot write " + jsonPath);
+  }
 
   std::printf("largesteps bench: hanging-sheet, %d frames at %.0f fps, 1 thread, PCG tolerance %g\n",
               frames, options.framesPerSecond > 0 ? options.framesPerSecond : 30.0,
@@ -146,7 +160,11 @@ int benchCommand(const std::vector<std::string>& list) {
     std::fflush(stdout);
   }
   const double exponent = fittedExponent(runs);
-  std::printf("fitted exponent of ms per frame against particles: %.3f\n", exponent);
+  if (std::isnan(exponent)) {
+    std::printf("fitted exponent of ms per frame against particles: n/a (needs two sizes)\n");
+  } else {
+    std::printf("fitted exponent of ms per frame against particles: %.3f\n", exponent);
+  }
   std::printf("(forces, assembly, solve: median ms per frame of each stage; eigen/pcg: time of "
               "Eigen's CG over ours on systems captured every %d frames, both from dv = z to the same "
               "final residual; strain: largest | |w| - 1 | after the last frame)\n",
@@ -156,7 +174,11 @@ int benchCommand(const std::vector<std::string>& list) {
     nlohmann::json json;
     json["scene"] = "hanging-sheet";
     json["threads"] = 1;
-    json["fitted_exponent"] = exponent;
+    if (std::isnan(exponent)) {
+      json["fitted_exponent"] = nullptr;
+    } else {
+      json["fitted_exponent"] = exponent;
+    }
     for (const BenchRun& run : runs) {
       const auto& s = run.statistics;
       nlohmann::json entry = {
@@ -177,11 +199,11 @@ int benchCommand(const std::vector<std::string>& list) {
       }
       json["runs"].push_back(entry);
     }
-    const std::filesystem::path parent = std::filesystem::path(jsonPath).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
     std::ofstream file(jsonPath);
     if (!file) throw std::runtime_error("cannot write " + jsonPath);
     file << json.dump(2) << "\n";
+    file.close();
+    if (!file) throw std::runtime_error("cannot write " + jsonPath);
     std::printf("wrote %s\n", jsonPath.c_str());
   }
   bool anyFailed = false;

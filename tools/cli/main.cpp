@@ -52,7 +52,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", error.what());
     return 2;
   } catch (const std::exception& error) {
+    // Exit statuses: 0 fine, 1 the cloth could not be advanced, 2 bad arguments, 3 anything
+    // else (a file that cannot be written, ...).
     std::fprintf(stderr, "largesteps %s: error: %s\n", command.c_str(), error.what());
-    return 1;
+    return 3;
   }
 }

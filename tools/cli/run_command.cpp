@@ -37,6 +37,8 @@ RunOptions parseRunOptions(const std::vector<std::string>& list) {
       options.quiet = true;
     } else if (!flag.empty() && flag[0] != '-' && options.sceneName.empty()) {
       options.sceneName = flag;
+    } else if (!flag.empty() && flag[0] != '-') {
+      arguments.fail("takes one SCENE, got '" + options.sceneName + "' and '" + flag + "'");
     } else {
       arguments.fail("unknown argument '" + flag + "' (see largesteps help)");
     }
@@ -60,7 +62,7 @@ void printSummary(const engine::Scene& scene, const cloth::Cloth& cloth,
               scene.name.c_str(), options.scene.resolution, options.scene.resolution,
               cloth.asset().particleCount(), cloth.asset().triangles().size(),
               cloth.integrator().name().c_str());
-  std::printf("  frames        %d at %.1f fps (%.3f s simulated)\n", s.frames, 1.0 / period,
+  std::printf("  frames        %d at %g fps (%g s simulated)\n", s.frames, 1.0 / period,
               s.frames * period);
   std::printf("  steps         %d accepted (%.2f per frame), %d rejected, %d at the floor\n",
               s.steps, s.stepsPerFrame(), s.rejected, s.stepsAtFloor);
@@ -79,7 +81,8 @@ void printSummary(const engine::Scene& scene, const cloth::Cloth& cloth,
   if (options.budgetMs > 0.0) {
     std::printf("  budget        %.3f ms: %d frames over\n", options.budgetMs, s.framesOverBudget);
   }
-  std::printf("  output        %s\n", (options.outputDirectory / "stats.csv").string().c_str());
+  std::printf("  output        %s%s\n", (options.outputDirectory / "stats.csv").string().c_str(),
+              options.writeObj ? " and frame_NNNN.obj" : "");
 }
 
 }  // namespace
@@ -92,6 +95,15 @@ int runCommand(const std::vector<std::string>& list) {
 
   std::filesystem::create_directories(options.outputDirectory);
   engine::StatsWriter stats(options.outputDirectory / "stats.csv");
+  if (options.writeObj) {
+    // OBJs of an earlier, longer run in the same folder would be mistaken for this one's.
+    for (const auto& entry : std::filesystem::directory_iterator(options.outputDirectory)) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind("frame_", 0) == 0 && entry.path().extension() == ".obj") {
+        std::filesystem::remove(entry.path());
+      }
+    }
+  }
   engine::RunRecorder recorder;
   for (int frame = 1; frame <= scene.frames; ++frame) {
     const engine::FrameRecord record = scene.loop->tick();

@@ -3,7 +3,8 @@
 namespace largesteps::tools {
 
 const char* const kSceneFlagsHelp =
-    "  --res N               particles along each side of the sheet (3..1024)\n"
+    "  --res N               particles along each side of the sheet (3..256; 128 costs about\n"
+    "                        0.5 s a frame with the block-Jacobi solver)\n"
     "  --frames N            frames to simulate\n"
     "  --fps F               frames per second (the frame is the largest step)\n"
     "  --integrator NAME     implicit (default) or explicit\n"
@@ -18,9 +19,9 @@ const char* const kSceneFlagsHelp =
 bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
                     samples::SceneOptions& options) {
   if (flag == "--res") {
-    options.resolution = arguments.wholeNumber(flag, 3, 1024);
+    options.resolution = arguments.wholeNumber(flag, 3, 256);
   } else if (flag == "--frames") {
-    options.frames = arguments.wholeNumber(flag, 1, 1000000);
+    options.frames = arguments.wholeNumber(flag, 1, 9999);  // frame_NNNN.obj
   } else if (flag == "--fps") {
     options.framesPerSecond = arguments.number(flag, 1.0, 10000.0);
   } else if (flag == "--integrator") {

@@ -39,12 +39,17 @@ ReferenceSolveResult solveDirect(const BlockSparseMatrix& matrix, const Vector& 
                                  const ParticleFilter& filter, const Vector& targetVelocityChange);
 
 // Eigen's ConjugateGradient with its diagonal preconditioner; `tolerance` is Eigen's: the
-// 2-norm of the residual relative to the right-hand side.
+// 2-norm of the residual relative to the right-hand side. The second form takes a prefiltered
+// system built beforehand, so that a benchmark times the solve alone.
 ReferenceSolveResult solveEigenConjugateGradient(const BlockSparseMatrix& matrix,
                                                  const Vector& rightHandSide,
                                                  const ParticleFilter& filter,
                                                  const Vector& targetVelocityChange,
                                                  double tolerance, int maxIterations);
+
+Vector solveEigenConjugateGradient(const PrefilteredSystem& system,
+                                   const Vector& targetVelocityChange, double tolerance,
+                                   int maxIterations, int& iterations, bool& succeeded);
 
 // |S (b - A dv)| / |S (b - A z)| for any dv: one accuracy measure for every solver.
 double filteredRelativeResidual(const BlockSparseMatrix& matrix, const Vector& rightHandSide,

@@ -14,11 +14,12 @@ namespace largesteps::engine {
 // stepping thread over the frame, ms_wall the wall-clock ms, the stage columns wall-clock.
 class StatsWriter {
  public:
+  // Both throw std::runtime_error naming the file when it cannot be written.
   explicit StatsWriter(const std::filesystem::path& path);
   void write(const FrameRecord& record);
-  bool good() const { return file_.good(); }
 
  private:
+  std::filesystem::path path_;
   std::ofstream file_;
 };
 
