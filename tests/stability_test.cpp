@@ -64,7 +64,7 @@ TEST_CASE("symplectic Euler is stable on the calibrated sheet when its steps are
   options.resolution = 8;
   options.cloth.integrator = cloth::IntegratorKind::SymplecticEuler;
   options.cloth.stepper.adaptive = false;
-  options.cloth.stepper.maxStepSize = 2e-6;  // s; damping bounds it near 1e-6 s at this mesh
+  options.cloth.stepper.maxStepSize = 2e-6;  // s; well below one frame, stable on this coarse mesh
   options.framesPerSecond = 3000.0;
   engine::Scene scene = samples::buildHangingSheet(options);
   const engine::RunStatistics run = testing::runFrames(scene, 30);  // 10 ms of swing
