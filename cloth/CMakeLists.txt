@@ -1,6 +1,7 @@
 # The cloth solver: Eigen only. Collision back ends plug in from outside (later issues).
 add_library(largesteps_cloth
   src/adaptive_stepper.cpp
+  src/aggregation.cpp
   src/bend_energy.cpp
   src/block_sparse_matrix.cpp
   src/cloth.cpp
@@ -10,8 +11,13 @@ add_library(largesteps_cloth
   src/force_model.cpp
   src/implicit_euler.cpp
   src/integrator.cpp
+  src/multigrid_preconditioner.cpp
+  src/parallel.cpp
+  src/prefilter.cpp
+  src/prefiltered_pcg.cpp
   src/reference_solver.cpp
   src/shear_energy.cpp
+  src/solver_settings.cpp
   src/step_profile.cpp
   src/stretch_energy.cpp
   src/symmetric_block_matrix.cpp
@@ -21,6 +27,8 @@ add_library(largesteps_cloth
 add_library(largesteps::cloth ALIAS largesteps_cloth)
 target_include_directories(largesteps_cloth PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+# OpenMP for the row and element loops (parallel.h); g++ brings its runtime, libgomp.
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 target_link_libraries(largesteps_cloth
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE largesteps_warnings largesteps_determinism)

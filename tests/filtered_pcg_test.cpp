@@ -21,6 +21,15 @@ using largesteps::testing::uniformVector;
 
 namespace {
 
+// The paper's solver with the residual rule, as these tests were written for it.
+PcgSettings paperSettings(double tolerance, int maxIterations, bool warmStart = false) {
+  PcgSettings settings = PcgSettings::paper();
+  settings.tolerance = tolerance;
+  settings.maxIterations = maxIterations;
+  settings.warmStart = warmStart;
+  return settings;
+}
+
 // dv from the library's direct solve of the prefiltered system, which must succeed.
 Vector directSolve(const ConstrainedSystem& system, const Vector& rightHandSide) {
   const ReferenceSolveResult direct =
@@ -38,8 +47,9 @@ TEST_CASE("filtered PCG matches a direct solve of the prefiltered system", "[sol
     REQUIRE(constraintViolation(system, direct) < 1e-12 * direct.norm());
     FilteredPcg solver;
     Vector velocityChange = Vector::Zero(system.size());
-    const PcgResult result = solver.solve(system.matrix, system.rightHandSide, system.filter,
-                                          system.target, {1e-10, 5000}, velocityChange);
+    const PcgResult result =
+        solver.solve(system.matrix, system.rightHandSide, system.filter, system.target,
+                     paperSettings(1e-10, 5000), velocityChange);
     const double error = (velocityChange - direct).norm() / direct.norm();
     CAPTURE(seed, result.iterations, result.relativeResidual, error);
     CHECK(result.converged);
@@ -59,7 +69,7 @@ TEST_CASE("filtered PCG holds the constraints exactly after every solve",
       FilteredPcg solver;
       const PcgResult result =
           solver.solve(system.matrix, system.rightHandSide, system.filter, system.target,
-                       {tolerance, maxIterations}, velocityChange);
+                       paperSettings(tolerance, maxIterations), velocityChange);
       const double scale = std::max(velocityChange.lpNorm<Eigen::Infinity>(),
                                     system.target.lpNorm<Eigen::Infinity>());
       CAPTURE(tolerance, maxIterations, result.iterations, result.converged, scale);
@@ -75,15 +85,15 @@ TEST_CASE("filtered PCG reports an exhausted iteration limit, and stops at once 
   FilteredPcg solver;
   Vector velocityChange = Vector::Zero(system.size());
   const PcgResult limited = solver.solve(system.matrix, system.rightHandSide, system.filter,
-                                         system.target, {1e-10, 2}, velocityChange);
+                                         system.target, paperSettings(1e-10, 2), velocityChange);
   CHECK_FALSE(limited.converged);
   CHECK(limited.iterations == 2);
   CHECK(limited.relativeResidual > 1e-10);
 
   const Vector zero = Vector::Zero(system.size());
   velocityChange = zero;
-  const PcgResult trivial =
-      solver.solve(system.matrix, zero, system.filter, zero, {1e-2, 100}, velocityChange);
+  const PcgResult trivial = solver.solve(system.matrix, zero, system.filter, zero,
+                                         paperSettings(1e-2, 100), velocityChange);
   CHECK(trivial.converged);
   CHECK(trivial.iterations == 0);
   CHECK(velocityChange.isZero(0.0));
@@ -98,7 +108,7 @@ TEST_CASE("Eigen's conjugate gradient on the prefiltered system agrees with the 
   FilteredPcg solver;
   Vector velocityChange = Vector::Zero(system.size());
   const PcgResult result = solver.solve(system.matrix, system.rightHandSide, system.filter,
-                                        system.target, {1e-10, 5000}, velocityChange);
+                                        system.target, paperSettings(1e-10, 5000), velocityChange);
   const double difference =
       (velocityChange - reference.velocityChange).norm() / reference.velocityChange.norm();
   CAPTURE(reference.iterations, reference.relativeResidual, result.iterations, difference);
@@ -106,8 +116,7 @@ TEST_CASE("Eigen's conjugate gradient on the prefiltered system agrees with the 
   CHECK(difference < 1e-7);
 }
 
-TEST_CASE("filtered PCG solves a system driven only by the constraint targets",
-          "[solver][pcg]") {
+TEST_CASE("filtered PCG solves a system driven only by the constraint targets", "[solver][pcg]") {
   // Regression test for a cloth at rest in zero gravity whose pin starts to move: b = 0, z != 0.
   // The tolerance must be relative to the residual of the cold start dv = z, S (b - A z): a
   // reference built from S b alone is 0 here, and the solver used to stop at its start at once,
@@ -119,8 +128,9 @@ TEST_CASE("filtered PCG solves a system driven only by the constraint targets",
       const Vector direct = directSolve(system, rightHandSide);
       FilteredPcg solver;
       Vector velocityChange = Vector::Zero(system.size());
-      const PcgResult result = solver.solve(system.matrix, rightHandSide, system.filter,
-                                            system.target, {1e-6, 1000}, velocityChange);
+      const PcgResult result =
+          solver.solve(system.matrix, rightHandSide, system.filter, system.target,
+                       paperSettings(1e-6, 1000), velocityChange);
       const double error = (velocityChange - direct).norm() / direct.norm();
       CAPTURE(bScale, result.converged, result.iterations, result.relativeResidual, error);
       CHECK(error < 1e-4);
@@ -131,8 +141,8 @@ TEST_CASE("filtered PCG solves a system driven only by the constraint targets",
     const Vector zero = Vector::Zero(system.size());
     Vector velocityChange = uniformVector(generator, system.size(), -1.0, 1.0);
     FilteredPcg solver;
-    const PcgResult result =
-        solver.solve(system.matrix, zero, system.filter, zero, {1e-6, 1000}, velocityChange);
+    const PcgResult result = solver.solve(system.matrix, zero, system.filter, zero,
+                                          paperSettings(1e-6, 1000), velocityChange);
     CAPTURE(result.converged, result.iterations, velocityChange.norm());
     CHECK(velocityChange.norm() < 1e-6);
   }
@@ -152,11 +162,11 @@ TEST_CASE("filtered PCG from a warm start holds the constraints exactly after ev
       FilteredPcg solver;
       const PcgResult result =
           solver.solve(system.matrix, system.rightHandSide, system.filter, system.target,
-                       {tolerance, maxIterations, true}, velocityChange);
+                       paperSettings(tolerance, maxIterations, true), velocityChange);
       // The same solve from a cold start, to show the warm start was used at all.
       Vector coldStart = Vector::Zero(system.size());
       solver.solve(system.matrix, system.rightHandSide, system.filter, system.target,
-                   {tolerance, maxIterations, false}, coldStart);
+                   paperSettings(tolerance, maxIterations, false), coldStart);
       const double scale = std::max(velocityChange.lpNorm<Eigen::Infinity>(),
                                     system.target.lpNorm<Eigen::Infinity>());
       const double violation = constraintViolation(system, velocityChange);
@@ -180,8 +190,9 @@ TEST_CASE(
     SECTION("a random warm start, tolerance 1e-10, seed " + std::to_string(seed)) {
       Vector velocityChange = uniformVector(generator, system.size(), -1.0, 1.0);
       FilteredPcg solver;
-      const PcgResult result = solver.solve(system.matrix, system.rightHandSide, system.filter,
-                                            system.target, {1e-10, 5000, true}, velocityChange);
+      const PcgResult result =
+          solver.solve(system.matrix, system.rightHandSide, system.filter, system.target,
+                       paperSettings(1e-10, 5000, true), velocityChange);
       const double error = (velocityChange - direct).norm() / direct.norm();
       CAPTURE(seed, result.iterations, result.relativeResidual, error);
       CHECK(result.converged);
@@ -192,12 +203,14 @@ TEST_CASE(
       const double tolerance = 1e-6;
       FilteredPcg solver;
       Vector velocityChange = direct;
-      const PcgResult warm = solver.solve(system.matrix, system.rightHandSide, system.filter,
-                                          system.target, {tolerance, 5000, true}, velocityChange);
+      const PcgResult warm =
+          solver.solve(system.matrix, system.rightHandSide, system.filter, system.target,
+                       paperSettings(tolerance, 5000, true), velocityChange);
       // For contrast: from z the same tolerance takes many iterations.
       Vector coldStart = Vector::Zero(system.size());
-      const PcgResult cold = solver.solve(system.matrix, system.rightHandSide, system.filter,
-                                          system.target, {tolerance, 5000, false}, coldStart);
+      const PcgResult cold =
+          solver.solve(system.matrix, system.rightHandSide, system.filter, system.target,
+                       paperSettings(tolerance, 5000, false), coldStart);
       const double error = (velocityChange - direct).norm() / direct.norm();
       CAPTURE(seed, warm.iterations, warm.relativeResidual, cold.iterations, error);
       CHECK(warm.converged);
@@ -233,7 +246,7 @@ TEST_CASE("filtered PCG matches a direct solve with a contact-like spring outsid
   FilteredPcg solver;
   Vector velocityChange = Vector::Zero(system.size());
   const PcgResult result = solver.solve(system.matrix, system.rightHandSide, system.filter,
-                                        system.target, {1e-10, 5000}, velocityChange);
+                                        system.target, paperSettings(1e-10, 5000), velocityChange);
   const double error = (velocityChange - direct).norm() / direct.norm();
   CAPTURE(result.iterations, result.relativeResidual, error, springEffect);
   CHECK(springEffect > 1e-3);  // the spring changes the answer, so dropping it would show

@@ -17,7 +17,8 @@ void StretchMeasure::measure(const ClothAsset& asset, const Vector& positions) {
     stretch[2 * t] = wu.norm();
     stretch[2 * t + 1] = wv.norm();
     // Written so that a NaN stretch makes maxStrain NaN rather than being skipped by max().
-    const double strain = std::max(std::abs(stretch[2 * t] - 1.0), std::abs(stretch[2 * t + 1] - 1.0));
+    const double strain =
+        std::max(std::abs(stretch[2 * t] - 1.0), std::abs(stretch[2 * t + 1] - 1.0));
     maxStrain = (strain > maxStrain || std::isnan(strain)) ? strain : maxStrain;
   }
 }
@@ -63,18 +64,21 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
                                  const StepperSettings& settings, double frameDuration,
                                  std::vector<ParticleConstraint>& constraints, ClothState& state,
                                  FrameProfile& frame) {
-  const double maxStep = settings.maxStepSize > 0.0 ? std::min(settings.maxStepSize, frameDuration)
-                                                    : frameDuration;
+  const double maxStep =
+      settings.maxStepSize > 0.0 ? std::min(settings.maxStepSize, frameDuration) : frameDuration;
   const double floor = maxStep / std::ldexp(1.0, settings.maxHalvings);
-  if (!(state.nextStepSize > 0.0) || state.nextStepSize > maxStep) state.nextStepSize = maxStep;
-  if (!settings.adaptive) state.nextStepSize = maxStep;
+  if (!(state.nextStepSize > 0.0) || state.nextStepSize > maxStep)
+    state.nextStepSize = maxStep;
+  if (!settings.adaptive)
+    state.nextStepSize = maxStep;
 
   before_.measure(inputs.asset, state.positions);
   double remaining = frameDuration;
   while (remaining > 0.0) {
     double h = std::min(state.nextStepSize, remaining);
     // Do not leave a sliver of the frame for a last tiny step.
-    if (remaining - h < 1e-9 * frameDuration) h = remaining;
+    if (remaining - h < 1e-9 * frameDuration)
+      h = remaining;
 
     StepProfile step;
     step.stepSize = h;
@@ -116,7 +120,8 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
       break;
     }
     const bool passedChecks = step.verdict == StepVerdict::Accepted;
-    if (!passedChecks) step.verdict = StepVerdict::AcceptedAtFloor;
+    if (!passedChecks)
+      step.verdict = StepVerdict::AcceptedAtFloor;
     frame.add(step);
     const double goodSize = state.nextStepSize;
     std::swap(state, candidate_);

@@ -49,7 +49,9 @@ StencilGeometry stencilGeometry(const Vector12& positions) {
 
 }  // namespace
 
-double bendAngle(const Vector12& positions) { return stencilGeometry(positions).angle; }
+double bendAngle(const Vector12& positions) {
+  return stencilGeometry(positions).angle;
+}
 
 BendResponse BendEnergy::evaluate(const Vector12& positions, const Vector12& velocities,
                                   double energyScale, double restAngle) const {

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 
+#include "largesteps/cloth/parallel.h"
+
 namespace largesteps::cloth {
 
 BlockSparsityPattern BlockSparsityPattern::fromPairs(
     Index rows, const std::vector<std::pair<Index, Index>>& pairs) {
   std::vector<std::vector<Index>> columnsOfRow(rows);
-  for (Index i = 0; i < rows; ++i) columnsOfRow[i].push_back(i);
+  for (Index i = 0; i < rows; ++i)
+    columnsOfRow[i].push_back(i);
   for (const auto& [a, b] : pairs) {
     columnsOfRow[a].push_back(b);
     columnsOfRow[b].push_back(a);
@@ -22,7 +25,8 @@ BlockSparsityPattern BlockSparsityPattern::fromPairs(
     columns.erase(std::unique(columns.begin(), columns.end()), columns.end());
     pattern.rowStart[i + 1] = pattern.rowStart[i] + static_cast<Index>(columns.size());
     for (Index column : columns) {
-      if (column == i) pattern.diagonalSlot[i] = static_cast<Index>(pattern.columns.size());
+      if (column == i)
+        pattern.diagonalSlot[i] = static_cast<Index>(pattern.columns.size());
       pattern.columns.push_back(column);
     }
   }
@@ -33,7 +37,8 @@ Index BlockSparsityPattern::findSlot(Index row, Index column) const {
   const auto begin = columns.begin() + rowStart[row];
   const auto end = columns.begin() + rowStart[row + 1];
   const auto found = std::lower_bound(begin, end, column);
-  if (found == end || *found != column) return -1;
+  if (found == end || *found != column)
+    return -1;
   return static_cast<Index>(found - columns.begin());
 }
 
@@ -54,14 +59,24 @@ void BlockSparseMatrix::addExtraBlock(Index row, Index column, const Matrix3& va
   }
 }
 
-void BlockSparseMatrix::multiply(const Vector& vector, Vector& result) const {
-  const Index rows = pattern_->rows;
-  const Index* rowStart = pattern_->rowStart.data();
-  const Index* columns = pattern_->columns.data();
-  const double* values = values_.data();
-  const double* in = vector.data();
-  double* out = result.data();
-  for (Index i = 0; i < rows; ++i) {
+void BlockSparseMatrix::copyFrom(const BlockSparseMatrix& other) {
+  pattern_ = other.pattern_;
+  values_.resize(other.values_.size());
+  std::copy(other.values_.begin(), other.values_.end(), values_.begin());
+  extraBlocks_.clear();
+  extraBlocks_.insert(extraBlocks_.end(), other.extraBlocks_.begin(), other.extraBlocks_.end());
+}
+
+namespace {
+
+// Rows [begin, end) of the pattern part of result = A vector; returns their share of
+// vector . result.
+double multiplyRows(const BlockSparsityPattern& pattern, const double* values, const double* in,
+                    double* out, Index begin, Index end) {
+  const Index* rowStart = pattern.rowStart.data();
+  const Index* columns = pattern.columns.data();
+  double dot = 0.0;
+  for (Index i = begin; i < end; ++i) {
     double sum0 = 0.0, sum1 = 0.0, sum2 = 0.0;
     for (Index slot = rowStart[i]; slot < rowStart[i + 1]; ++slot) {
       const double* a = values + 9 * slot;
@@ -73,7 +88,30 @@ void BlockSparseMatrix::multiply(const Vector& vector, Vector& result) const {
     out[3 * i] = sum0;
     out[3 * i + 1] = sum1;
     out[3 * i + 2] = sum2;
+    dot += in[3 * i] * sum0 + in[3 * i + 1] * sum1 + in[3 * i + 2] * sum2;
   }
+  return dot;
+}
+
+}  // namespace
+
+double BlockSparseMatrix::multiplyAndDot(const Vector& vector, Vector& result, int threads,
+                                         std::vector<double>& partials) const {
+  const double* in = vector.data();
+  double* out = result.data();
+  double dot = parallelSum(threads, pattern_->rows, partials, [&](Index begin, Index end) {
+    return multiplyRows(*pattern_, values_.data(), in, out, begin, end);
+  });
+  for (const ExtraBlock& extra : extraBlocks_) {
+    const Vector3 product = extra.value * vector.segment<3>(3 * extra.column);
+    result.segment<3>(3 * extra.row) += product;
+    dot += vector.segment<3>(3 * extra.row).dot(product);
+  }
+  return dot;
+}
+
+void BlockSparseMatrix::multiply(const Vector& vector, Vector& result) const {
+  multiplyRows(*pattern_, values_.data(), vector.data(), result.data(), 0, pattern_->rows);
   for (const ExtraBlock& extra : extraBlocks_) {
     result.segment<3>(3 * extra.row) += extra.value * vector.segment<3>(3 * extra.column);
   }
@@ -82,9 +120,11 @@ void BlockSparseMatrix::multiply(const Vector& vector, Vector& result) const {
 Matrix3 BlockSparseMatrix::blockAt(Index row, Index column) const {
   Matrix3 sum = Matrix3::Zero();
   const Index slot = pattern_->findSlot(row, column);
-  if (slot >= 0) sum += block(slot);
+  if (slot >= 0)
+    sum += block(slot);
   for (const ExtraBlock& extra : extraBlocks_) {
-    if (extra.row == row && extra.column == column) sum += extra.value;
+    if (extra.row == row && extra.column == column)
+      sum += extra.value;
   }
   return sum;
 }

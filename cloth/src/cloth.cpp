@@ -2,10 +2,14 @@
 
 #include <stdexcept>
 
+#include "largesteps/cloth/parallel.h"
+
 namespace largesteps::cloth {
 
 Cloth::Cloth(std::shared_ptr<const ClothAsset> asset, const ClothSettings& settings)
-    : asset_(std::move(asset)), settings_(settings), forces_(ForceModel::fromMaterial(settings.material)) {
+    : asset_(std::move(asset)),
+      settings_(settings),
+      forces_(ForceModel::fromMaterial(settings.material)) {
   const Index n = asset_->particleCount();
   masses_.resize(n);
   externalForce_.setZero(3 * n);
@@ -15,15 +19,18 @@ Cloth::Cloth(std::shared_ptr<const ClothAsset> asset, const ClothSettings& setti
   }
   positionCorrection_.setZero(3 * n);
   state_.positions.resize(3 * n);
-  for (Index i = 0; i < n; ++i) particle(state_.positions, i) = asset_->restPositions()[i];
+  for (Index i = 0; i < n; ++i)
+    particle(state_.positions, i) = asset_->restPositions()[i];
   state_.velocities.setZero(3 * n);
   state_.lastVelocityChange.setZero(3 * n);
   integrator_ = makeIntegrator(settings_.integrator, *asset_);
 }
 
 FrameProfile Cloth::advance(double duration) {
-  const StepInputs inputs{*asset_,          forces_,           masses_, externalForce_,
-                          constraints_,     positionCorrection_, settings_.solver};
+  const StepInputs inputs{*asset_,          forces_,
+                          masses_,          externalForce_,
+                          constraints_,     positionCorrection_,
+                          settings_.solver, resolveThreadCount(settings_.threads)};
   return stepper_.advance(*integrator_, inputs, settings_.stepper, duration, constraints_, state_);
 }
 

@@ -45,7 +45,8 @@ std::shared_ptr<const ClothAsset> ClothAsset::fromMesh(const TriangleMesh& mesh)
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& particles = mesh.triangles[t];
     TriangleConstants constants = triangleConstants(particles, mesh.restCoordinates[t]);
-    for (Index corner : particles) asset->lumpedAreas_[corner] += constants.restArea / 3.0;
+    for (Index corner : particles)
+      asset->lumpedAreas_[corner] += constants.restArea / 3.0;
     asset->triangles_.push_back(constants);
     for (int corner = 0; corner < 3; ++corner) {
       const Index a = particles[corner], b = particles[(corner + 1) % 3];
@@ -62,13 +63,14 @@ std::shared_ptr<const ClothAsset> ClothAsset::fromMesh(const TriangleMesh& mesh)
       const auto& first = mesh.triangles[found->second.triangle];
       Index x0 = a, x1 = b;
       for (int c = 0; c < 3; ++c) {
-        if (first[c] != found->second.opposite) continue;
+        if (first[c] != found->second.opposite)
+          continue;
         x0 = first[(c + 1) % 3];
         x1 = first[(c + 2) % 3];
       }
       bend.particles = {x0, x1, found->second.opposite, opposite};
-      const double edgeLength = (mesh.restCoordinates[t][corner] -
-                                 mesh.restCoordinates[t][(corner + 1) % 3]).norm();
+      const double edgeLength =
+          (mesh.restCoordinates[t][corner] - mesh.restCoordinates[t][(corner + 1) % 3]).norm();
       const double areas = asset->triangles_[found->second.triangle].restArea + constants.restArea;
       bend.energyScale = edgeLength * edgeLength / areas;
       bend.restAngle = 0.0;

@@ -14,7 +14,8 @@ void FilteredPcg::applyPreconditioner(const Vector& in, Vector& out) const {
 
 PcgResult FilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& rightHandSide,
                              const ParticleFilter& filter, const Vector& targetVelocityChange,
-                             const PcgSettings& settings, Vector& velocityChange) {
+                             const PcgSettings& settings, Vector& velocityChange,
+                             const std::vector<double>* masses) {
   symmetric_.assign(matrix);
   const Index n = symmetric_.rows();
   inverseDiagonal_.resize(n);
@@ -61,13 +62,15 @@ PcgResult FilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& righ
   double current = residual_.dot(direction_);
 
   PcgResult result;
-  const double threshold = settings.tolerance * settings.tolerance * reference;
+  StoppingTest stopping(settings, reference);
   auto finish = [&](bool converged) {
     result.converged = converged;
-    result.relativeResidual = std::sqrt(std::max(current, 0.0) / reference);
+    result.relativeResidual = stopping.relativeResidual(current);
+    result.estimatedError = stopping.estimatedError();
     return result;
   };
-  if (current <= threshold) return finish(std::isfinite(current));
+  if (stopping.residualMet(current) || current == 0.0)
+    return finish(std::isfinite(current));
 
   double* solution = velocityChange.data();
   double* residual = residual_.data();
@@ -82,15 +85,19 @@ PcgResult FilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& righ
       return finish(false);  // A is not positive definite on the free subspace, or NaN
     }
     const double step = current / curvature;
-    // One pass: dv += alpha c, r -= alpha q, s = P^-1 r, and r^T s.
+    // One pass: dv += alpha c, r -= alpha q, s = P^-1 r, r^T s and |dv|_m^2.
     const double previous = current;
     current = 0.0;
+    double massNormSquared = 0.0;
     for (Index i = 0; i < n; ++i) {
       const Index k = 3 * i;
+      double speedSquared = 0.0;
       for (int axis = 0; axis < 3; ++axis) {
         solution[k + axis] += step * direction[k + axis];
         residual[k + axis] -= step * product[k + axis];
+        speedSquared += solution[k + axis] * solution[k + axis];
       }
+      massNormSquared += (masses != nullptr ? (*masses)[i] : 1.0) * speedSquared;
       const Matrix3& inverse = inverseDiagonal_[i];
       for (int row = 0; row < 3; ++row) {
         const double value = inverse(row, 0) * residual[k] + inverse(row, 1) * residual[k + 1] +
@@ -100,10 +107,14 @@ PcgResult FilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& righ
       }
     }
     ++result.iterations;
-    if (!std::isfinite(current)) return finish(false);
-    if (current <= threshold) return finish(true);
+    const bool errorMet = stopping.afterStep(step, previous, massNormSquared);
+    if (!std::isfinite(current))
+      return finish(false);
+    if (errorMet || stopping.residualMet(current))
+      return finish(true);
     const double beta = current / previous;
-    for (Index k = 0; k < 3 * n; ++k) direction[k] = preconditioned[k] + beta * direction[k];
+    for (Index k = 0; k < 3 * n; ++k)
+      direction[k] = preconditioned[k] + beta * direction[k];
     filter.apply(direction_);
   }
   return finish(false);

@@ -106,8 +106,9 @@ void assembleSystem(const ClothAsset& asset, const ElementBuffers& buffers,
   if (matrix != nullptr) {
     matrix->setZero();
     for (Index i = 0; i < n; ++i) {
-      matrix->block(matrix->pattern().diagonalSlot[i]).diagonal().setConstant(
-          coefficients.massScale * masses[i]);
+      matrix->block(matrix->pattern().diagonalSlot[i])
+          .diagonal()
+          .setConstant(coefficients.massScale * masses[i]);
     }
   }
 
@@ -119,7 +120,8 @@ void assembleSystem(const ClothAsset& asset, const ElementBuffers& buffers,
       particle(rightHandSide, triangle.particles[a]) -=
           triangle.dwu[a] * stress.head<3>() + triangle.dwv[a] * stress.tail<3>();
     }
-    if (matrix == nullptr) continue;
+    if (matrix == nullptr)
+      continue;
     const Matrix6& element = buffers.triangleMatrix[t];
     const Matrix3 uu = element.block<3, 3>(0, 0), uv = element.block<3, 3>(0, 3),
                   vu = element.block<3, 3>(3, 0), vv = element.block<3, 3>(3, 3);
@@ -141,7 +143,8 @@ void assembleSystem(const ClothAsset& asset, const ElementBuffers& buffers,
       particle(rightHandSide, bend.particles[a]) -=
           buffers.bendRightHandSide[e] * gradient.segment<3>(3 * a);
     }
-    if (matrix == nullptr) continue;
+    if (matrix == nullptr)
+      continue;
     const double scale = buffers.bendMatrix[e];
     for (int a = 0; a < 4; ++a) {
       for (int b = 0; b < 4; ++b) {
@@ -161,8 +164,10 @@ double internalEnergy(const ClothAsset& asset, const ForceModel& model, const Ve
     energy += model.shear.evaluate(deformation, triangle.restArea, HessianMode::Exact).energy;
   }
   for (const BendConstants& bend : asset.bends()) {
-    energy += model.bend.evaluate(gatherStencil(bend, positions), gatherStencil(bend, still),
-                                  bend.energyScale, bend.restAngle).energy;
+    energy += model.bend
+                  .evaluate(gatherStencil(bend, positions), gatherStencil(bend, still),
+                            bend.energyScale, bend.restAngle)
+                  .energy;
   }
   return energy;
 }

@@ -35,8 +35,12 @@ void ImplicitEuler::step(const StepInputs& inputs, const ClothState& current, do
   {
     StageTimer timer(profile.msSolve);
     candidate.lastVelocityChange = current.lastVelocityChange;
-    const PcgResult result = solver_.solve(matrix_, rightHandSide_, filter_, targetVelocityChange_,
-                                           inputs.solver, candidate.lastVelocityChange);
+    const PcgResult result =
+        inputs.solver.preconditioner == Preconditioner::Multigrid
+            ? solver_.solve(matrix_, rightHandSide_, filter_, targetVelocityChange_, inputs.solver,
+                            inputs.threads, candidate.lastVelocityChange, &inputs.masses)
+            : paperSolver_.solve(matrix_, rightHandSide_, filter_, targetVelocityChange_,
+                                 inputs.solver, candidate.lastVelocityChange, &inputs.masses);
     profile.cgIterations = result.iterations;
     profile.cgResidual = result.relativeResidual;
     profile.solveConverged = result.converged;
@@ -44,8 +48,7 @@ void ImplicitEuler::step(const StepInputs& inputs, const ClothState& current, do
   {
     StageTimer timer(profile.msIntegrate);
     candidate.velocities = current.velocities + candidate.lastVelocityChange;
-    candidate.positions =
-        current.positions + h * candidate.velocities + inputs.positionCorrection;
+    candidate.positions = current.positions + h * candidate.velocities + inputs.positionCorrection;
     candidate.time = current.time + h;
   }
 }

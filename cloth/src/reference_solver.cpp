@@ -11,14 +11,16 @@ SparseMatrix toEigenSparse(const BlockSparseMatrix& matrix) {
   entries.reserve(9 * (pattern.columns.size() + matrix.extraBlocks().size()));
   auto addBlock = [&](Index row, Index column, const Matrix3& block) {
     for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) entries.emplace_back(3 * row + a, 3 * column + b, block(a, b));
+      for (int b = 0; b < 3; ++b)
+        entries.emplace_back(3 * row + a, 3 * column + b, block(a, b));
   };
   for (Index i = 0; i < pattern.rows; ++i) {
     for (Index slot = pattern.rowStart[i]; slot < pattern.rowStart[i + 1]; ++slot) {
       addBlock(i, pattern.columns[slot], matrix.block(slot));
     }
   }
-  for (const auto& extra : matrix.extraBlocks()) addBlock(extra.row, extra.column, extra.value);
+  for (const auto& extra : matrix.extraBlocks())
+    addBlock(extra.row, extra.column, extra.value);
   SparseMatrix sparse(3 * pattern.rows, 3 * pattern.rows);
   sparse.setFromTriplets(entries.begin(), entries.end());
   return sparse;
@@ -31,11 +33,14 @@ SparseMatrix filterMatrix(const ParticleFilter& filter, Index particleCount) {
     const Index p = filter.particles[k];
     constrained[p] = true;
     for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) entries.emplace_back(3 * p + a, 3 * p + b, filter.filters[k](a, b));
+      for (int b = 0; b < 3; ++b)
+        entries.emplace_back(3 * p + a, 3 * p + b, filter.filters[k](a, b));
   }
   for (Index p = 0; p < particleCount; ++p) {
-    if (constrained[p]) continue;
-    for (int a = 0; a < 3; ++a) entries.emplace_back(3 * p + a, 3 * p + a, 1.0);
+    if (constrained[p])
+      continue;
+    for (int a = 0; a < 3; ++a)
+      entries.emplace_back(3 * p + a, 3 * p + a, 1.0);
   }
   SparseMatrix sparse(3 * particleCount, 3 * particleCount);
   sparse.setFromTriplets(entries.begin(), entries.end());
@@ -76,7 +81,8 @@ ReferenceSolveResult solveDirect(const BlockSparseMatrix& matrix, const Vector& 
   Eigen::SimplicialLDLT<SparseMatrix> factorisation(system.matrix);
   ReferenceSolveResult result;
   result.succeeded = factorisation.info() == Eigen::Success;
-  if (!result.succeeded) return result;
+  if (!result.succeeded)
+    return result;
   result.velocityChange = factorisation.solve(system.rightHandSide) + targetVelocityChange;
   result.relativeResidual = filteredRelativeResidual(matrix, rightHandSide, filter,
                                                      targetVelocityChange, result.velocityChange);

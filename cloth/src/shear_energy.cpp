@@ -12,8 +12,10 @@ namespace {
 // eigenbasis when g has no component in one of the two eigenspaces of J.
 Vector3 unitOr(const Vector3& preferred, const Vector3& fallback) {
   const double tiny = 1e-300;
-  if (preferred.squaredNorm() > tiny) return preferred.normalized();
-  if (fallback.squaredNorm() > tiny) return fallback.normalized();
+  if (preferred.squaredNorm() > tiny)
+    return preferred.normalized();
+  if (fallback.squaredNorm() > tiny)
+    return fallback.normalized();
   return Vector3::UnitX();
 }
 
@@ -51,8 +53,8 @@ Matrix6 projectedShearStiffness(const Vector6& scaledGradient, double sigma) {
   const double plusLength = plusPart.dot(plusDirection);
   const double minusLength = minusPart.dot(minusDirection);
   Eigen::Matrix2d block;
-  block << sigma + plusLength * plusLength, plusLength * minusLength,
-      plusLength * minusLength, -sigma + minusLength * minusLength;
+  block << sigma + plusLength * plusLength, plusLength * minusLength, plusLength * minusLength,
+      -sigma + minusLength * minusLength;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(block);
   Eigen::Matrix<double, 6, 2> planeBasis;
   planeBasis.col(0) = lift(plusDirection, 1.0);
@@ -85,14 +87,12 @@ MembraneResponse ShearEnergy::evaluate(const TriangleDeformation& deformation, d
 
   const double sigma = stiffness * condition + dampingCoefficient * conditionRate;
   if (mode == HessianMode::PositiveSemidefinite) {
-    response.stiffness =
-        restArea * projectedShearStiffness(std::sqrt(stiffness) * gradient, sigma);
+    response.stiffness = restArea * projectedShearStiffness(std::sqrt(stiffness) * gradient, sigma);
   } else {
     Matrix6 swap = Matrix6::Zero();
     swap.block<3, 3>(0, 3) = Matrix3::Identity();
     swap.block<3, 3>(3, 0) = Matrix3::Identity();
-    response.stiffness =
-        restArea * (stiffness * gradient * gradient.transpose() + sigma * swap);
+    response.stiffness = restArea * (stiffness * gradient * gradient.transpose() + sigma * swap);
   }
   return response;
 }

@@ -14,7 +14,8 @@ void SymmetricBlockMatrix::assign(const BlockSparseMatrix& matrix) {
   for (const auto& extra : matrix.extraBlocks()) {
     if (extra.row <= extra.column) {
       auto [where, inserted] = extras.try_emplace({extra.row, extra.column}, extra.value);
-      if (!inserted) where->second += extra.value;
+      if (!inserted)
+        where->second += extra.value;
     }
   }
   rowStart_.assign(rows_ + 1, 0);

@@ -37,8 +37,7 @@ void SymplecticEuler::step(const StepInputs& inputs, const ClothState& current, 
     filter_.apply(velocityChange);
     velocityChange += targetVelocityChange_;
     candidate.velocities = current.velocities + velocityChange;
-    candidate.positions =
-        current.positions + h * candidate.velocities + inputs.positionCorrection;
+    candidate.positions = current.positions + h * candidate.velocities + inputs.positionCorrection;
     candidate.time = current.time + h;
   }
   profile.cgIterations = 0;

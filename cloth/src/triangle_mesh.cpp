@@ -50,7 +50,8 @@ std::string validateMesh(const TriangleMesh& mesh) {
     for (int corner = 0; corner < 3; ++corner) {
       Index a = triangle[corner];
       Index b = triangle[(corner + 1) % 3];
-      if (a > b) std::swap(a, b);
+      if (a > b)
+        std::swap(a, b);
       if (++edgeUses[{a, b}] > 2) {
         problem << "edge (" << a << ", " << b << ") is shared by more than two triangles";
         return problem.str();
@@ -60,7 +61,8 @@ std::string validateMesh(const TriangleMesh& mesh) {
   // A particle in no triangle has no mass and no force: the system would be singular there.
   std::vector<bool> used(particleCount, false);
   for (const auto& triangle : mesh.triangles) {
-    for (Index corner : triangle) used[corner] = true;
+    for (Index corner : triangle)
+      used[corner] = true;
   }
   for (Index i = 0; i < particleCount; ++i) {
     if (!used[i]) {
@@ -86,7 +88,8 @@ TriangleMesh makeGridSheet(int resolution, double width, double height, const Ve
   }
   for (int j = 0; j + 1 < resolution; ++j) {
     for (int i = 0; i + 1 < resolution; ++i) {
-      const Index a = index(i, j), b = index(i + 1, j), c = index(i + 1, j + 1), d = index(i, j + 1);
+      const Index a = index(i, j), b = index(i + 1, j), c = index(i + 1, j + 1),
+                  d = index(i, j + 1);
       const Vector2 ra = rest(i, j), rb = rest(i + 1, j), rc = rest(i + 1, j + 1),
                     rd = rest(i, j + 1);
       if ((i + j) % 2 == 0) {  // diagonal a-c

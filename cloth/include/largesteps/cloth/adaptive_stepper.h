@@ -30,8 +30,8 @@ struct StepperSettings {
   // to more than twice its rest length, which no cloth survives; such a state is refused like
   // a non-finite one, whatever the step size.
   double strainLimit = 1.0;
-  int maxHalvings = 10;      // floor = maxStepSize / 1024
-  int growAfter = 4;         // good steps in a row before the step size doubles
+  int maxHalvings = 10;  // floor = maxStepSize / 1024
+  int growAfter = 4;     // good steps in a row before the step size doubles
   // false: fixed steps of maxStepSize with no retries, for comparisons; every step that is
   // finite and within strainLimit is accepted, any other fails the frame as at the floor.
   bool adaptive = true;
@@ -52,10 +52,9 @@ class AdaptiveStepper {
                        std::vector<ParticleConstraint>& constraints, ClothState& state);
 
  private:
-  void coverFrame(Integrator& integrator, const StepInputs& inputs,
-                  const StepperSettings& settings, double frameDuration,
-                  std::vector<ParticleConstraint>& constraints, ClothState& state,
-                  FrameProfile& frame);
+  void coverFrame(Integrator& integrator, const StepInputs& inputs, const StepperSettings& settings,
+                  double frameDuration, std::vector<ParticleConstraint>& constraints,
+                  ClothState& state, FrameProfile& frame);
 
   ClothState candidate_;
   StretchMeasure before_, after_;

@@ -20,13 +20,13 @@
 namespace largesteps::cloth {
 
 struct BendResponse {
-  double energy = 0.0;             // J
-  double angle = 0.0;              // theta, rad
+  double energy = 0.0;                        // J
+  double angle = 0.0;                         // theta, rad
   Vector12 angleGradient = Vector12::Zero();  // dtheta/dx, 1/m, corners x0..x3
-  Vector12 force = Vector12::Zero();  // elastic plus damping force on the corners, N
-  double forceMagnitude = 0.0;     // force = -forceMagnitude g, J (N m)
-  double stiffnessScale = 0.0;     // stiffness = stiffnessScale g g^T, J
-  double dampingScale = 0.0;       // damping = dampingScale g g^T, J s
+  Vector12 force = Vector12::Zero();          // elastic plus damping force on the corners, N
+  double forceMagnitude = 0.0;                // force = -forceMagnitude g, J (N m)
+  double stiffnessScale = 0.0;                // stiffness = stiffnessScale g g^T, J
+  double dampingScale = 0.0;                  // damping = dampingScale g g^T, J s
 };
 
 struct BendEnergy {

@@ -22,7 +22,8 @@ struct BlockSparsityPattern {
   std::vector<Index> diagonalSlot;  // (rows)
 
   // Builds the pattern holding the diagonal and both (i, j) and (j, i) for every listed pair.
-  static BlockSparsityPattern fromPairs(Index rows, const std::vector<std::pair<Index, Index>>& pairs);
+  static BlockSparsityPattern fromPairs(Index rows,
+                                        const std::vector<std::pair<Index, Index>>& pairs);
   Index slotCount() const { return static_cast<Index>(columns.size()); }
   // The slot of block (row, column); -1 when the pattern has no such block.
   Index findSlot(Index row, Index column) const;
@@ -40,6 +41,7 @@ class BlockSparseMatrix {
   explicit BlockSparseMatrix(std::shared_ptr<const BlockSparsityPattern> pattern);
 
   const BlockSparsityPattern& pattern() const { return *pattern_; }
+  const std::shared_ptr<const BlockSparsityPattern>& sharedPattern() const { return pattern_; }
   Index rows() const { return pattern_->rows; }
 
   // Zeroes every value and drops the extra blocks; the pattern stays.
@@ -50,7 +52,8 @@ class BlockSparseMatrix {
     return Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(values_.data() + 9 * slot);
   }
   Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> block(Index slot) const {
-    return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(values_.data() + 9 * slot);
+    return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(values_.data() +
+                                                                          9 * slot);
   }
   Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> diagonalBlock(Index row) const {
     return block(pattern_->diagonalSlot[row]);
@@ -60,9 +63,22 @@ class BlockSparseMatrix {
   // adds (j, i) = value^T as well to keep the matrix symmetric.
   void addExtraBlock(Index row, Index column, const Matrix3& value);
   const std::vector<ExtraBlock>& extraBlocks() const { return extraBlocks_; }
+  std::vector<ExtraBlock>& extraBlocks() { return extraBlocks_; }
+
+  // The values of every slot, 9 row-major doubles each, for the solver kernels.
+  double* values() { return values_.data(); }
+  const double* values() const { return values_.data(); }
+
+  // Takes the values and extra blocks of a matrix with the same pattern; no allocation once
+  // the extra-block list has reached its size.
+  void copyFrom(const BlockSparseMatrix& other);
 
   // result = this * vector. `result` must not alias `vector`.
   void multiply(const Vector& vector, Vector& result) const;
+  // The same on up to `threads` threads, returning vector . result; `partials` is scratch for
+  // the thread-count-independent sum (parallel.h).
+  double multiplyAndDot(const Vector& vector, Vector& result, int threads,
+                        std::vector<double>& partials) const;
 
   // The block (row, column) whether in the pattern, extra or absent (zero); for tests and tools.
   Matrix3 blockAt(Index row, Index column) const;

@@ -14,9 +14,9 @@
 #include "largesteps/cloth/cloth_asset.h"
 #include "largesteps/cloth/cloth_state.h"
 #include "largesteps/cloth/constraints.h"
-#include "largesteps/cloth/filtered_pcg.h"
 #include "largesteps/cloth/integrator.h"
 #include "largesteps/cloth/material.h"
+#include "largesteps/cloth/solver_settings.h"
 
 namespace largesteps::cloth {
 
@@ -26,6 +26,9 @@ struct ClothSettings {
   PcgSettings solver;
   StepperSettings stepper;
   Vector3 gravity = Vector3(0.0, -9.81, 0.0);  // m/s^2; +y is up
+  // Threads a step may use; 0 takes every core. A game caps it to leave cores to itself.
+  // Results are the same for any count (parallel.h).
+  int threads = 0;
 };
 
 class Cloth {

@@ -20,9 +20,9 @@ namespace largesteps::cloth {
 //   dwu = ((dv1 - dv2)/D, dv2/D, -dv1/D) and dwv = ((du2 - du1)/D, -du2/D, du1/D).
 struct TriangleConstants {
   std::array<Index, 3> particles;
-  double restArea;  // m^2
-  std::array<double, 3> dwu;  // 1/m
-  std::array<double, 3> dwv;  // 1/m
+  double restArea;             // m^2
+  std::array<double, 3> dwu;   // 1/m
+  std::array<double, 3> dwv;   // 1/m
   std::array<Index, 9> slots;  // matrix slot of block (a, b) at a * 3 + b, corners a, b in 0..2
 };
 
@@ -45,7 +45,7 @@ struct BendConstants {
   // measures both). Grinspun et al. 2003 ("Discrete shells") weight theta^2 by |e|^2 over a
   // third of the two areas, three times this scale.
   double energyScale;
-  double restAngle;  // rad; zero because the rest shape is the flat (u, v) plane
+  double restAngle;             // rad; zero because the rest shape is the flat (u, v) plane
   std::array<Index, 16> slots;  // matrix slot of block (a, b) at a * 4 + b
 };
 

@@ -20,8 +20,8 @@ enum class ConstraintKind { Pin, Line, Plane };
 struct ParticleConstraint {
   Index particle = 0;
   ConstraintKind kind = ConstraintKind::Pin;
-  Vector3 axis = Vector3::UnitZ();      // line direction or plane normal (unit); unused for pins
-  Vector3 anchor = Vector3::Zero();     // a point of the pin, line or plane now, m
+  Vector3 axis = Vector3::UnitZ();   // line direction or plane normal (unit); unused for pins
+  Vector3 anchor = Vector3::Zero();  // a point of the pin, line or plane now, m
   Vector3 anchorVelocity = Vector3::Zero();  // m/s
 
   // Projector onto the constrained directions, I - S.
@@ -30,8 +30,8 @@ struct ParticleConstraint {
 
 // The filter of the whole cloth: S_i for the constrained particles (all others are I).
 struct ParticleFilter {
-  std::vector<Index> particles;   // constrained particles, ascending
-  std::vector<Matrix3> filters;   // S_i of each
+  std::vector<Index> particles;  // constrained particles, ascending
+  std::vector<Matrix3> filters;  // S_i of each
 
   // vector_i = S_i vector_i for every constrained particle.
   void apply(Vector& vector) const;

@@ -3,9 +3,12 @@
 // Newton iterations:
 //   (M - h df/dv - h^2 df/dx) dv = h (f0 + h df/dx v0 + df/dx y)
 //   v1 = v0 + dv,  x1 = x0 + h v1 + y
-// solved by the filtered PCG so that constrained particles move exactly as prescribed.
+// solved by a PCG that holds the constraints exactly: the multigrid-preconditioned prefiltered
+// PCG by default, the paper's block-Jacobi filtered PCG when the settings ask for it.
 
+#include "largesteps/cloth/filtered_pcg.h"
 #include "largesteps/cloth/integrator.h"
+#include "largesteps/cloth/prefiltered_pcg.h"
 
 namespace largesteps::cloth {
 
@@ -27,7 +30,8 @@ class ImplicitEuler final : public Integrator {
   BlockSparseMatrix matrix_;
   Vector rightHandSide_, correction_, targetVelocityChange_;
   ParticleFilter filter_;
-  FilteredPcg solver_;
+  FilteredPcg paperSolver_;  // PcgSettings::preconditioner == BlockJacobi
+  PrefilteredPcg solver_;    // == Multigrid
 };
 
 }  // namespace largesteps::cloth

@@ -10,8 +10,8 @@
 #include "largesteps/cloth/cloth_asset.h"
 #include "largesteps/cloth/cloth_state.h"
 #include "largesteps/cloth/constraints.h"
-#include "largesteps/cloth/filtered_pcg.h"
 #include "largesteps/cloth/force_model.h"
+#include "largesteps/cloth/solver_settings.h"
 #include "largesteps/cloth/step_profile.h"
 
 namespace largesteps::cloth {
@@ -20,11 +20,12 @@ namespace largesteps::cloth {
 struct StepInputs {
   const ClothAsset& asset;
   const ForceModel& forces;
-  const std::vector<double>& masses;              // kg per particle
-  const Vector& externalForce;                    // N, 3n (gravity, later wind)
+  const std::vector<double>& masses;  // kg per particle
+  const Vector& externalForce;        // N, 3n (gravity, later wind)
   const std::vector<ParticleConstraint>& constraints;
-  const Vector& positionCorrection;               // y (m, 3n), zero unless a collision sets it
+  const Vector& positionCorrection;  // y (m, 3n), zero unless a collision sets it
   const PcgSettings& solver;
+  int threads = 1;  // for the element loops, the assembly and the solve (parallel.h)
 };
 
 class Integrator {

@@ -7,7 +7,7 @@
 namespace largesteps::cloth {
 
 struct ClothMaterial {
-  double density = 0.1;             ///< kg/m^2 of rest area
+  double density = 0.1;              ///< kg/m^2 of rest area
   double stretchStiffness = 5000.0;  ///< N/m; energy density (k/2)(|w| - b)^2 per m^2 of rest area
   double shearStiffness = 500.0;     ///< N/m; energy density (k/2)(wu . wv)^2 per m^2
   double bendStiffness = 1e-3;       ///< N m (J); see bend_energy.h for the edge scaling

@@ -9,12 +9,12 @@
 namespace largesteps::cloth {
 
 enum class HessianMode {
-  Exact,                   // the true second derivative (minus the paper's dropped damping term)
-  PositiveSemidefinite,    // projected to its positive semidefinite part (for the solver)
+  Exact,                 // the true second derivative (minus the paper's dropped damping term)
+  PositiveSemidefinite,  // projected to its positive semidefinite part (for the solver)
 };
 
 struct MembraneResponse {
-  double energy = 0.0;     // J
+  double energy = 0.0;  // J
   // dE/dF: the elastic force on corner k is -(dwu_k stress_u + dwv_k stress_v), N.
   Vector6 elasticStress = Vector6::Zero();
   // The same map applied to the paper's damping force d = -k_d dC/dx Cdot (its equation 11).
@@ -37,7 +37,7 @@ struct MembraneResponse {
 
 // The deformation of one triangle: F and its rate.
 struct TriangleDeformation {
-  Vector3 wu, wv;        // dimensionless
+  Vector3 wu, wv;          // dimensionless
   Vector3 wuRate, wvRate;  // 1/s
 };
 

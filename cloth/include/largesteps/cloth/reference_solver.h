@@ -19,7 +19,7 @@ SparseMatrix toEigenSparse(const BlockSparseMatrix& matrix);
 SparseMatrix filterMatrix(const ParticleFilter& filter, Index particleCount);
 
 struct PrefilteredSystem {
-  SparseMatrix matrix;  // S A S + I - S
+  SparseMatrix matrix;   // S A S + I - S
   Vector rightHandSide;  // S (b - A z)
 };
 
@@ -29,7 +29,7 @@ PrefilteredSystem prefilteredSystem(const BlockSparseMatrix& matrix, const Vecto
 
 struct ReferenceSolveResult {
   Vector velocityChange;
-  int iterations = 0;  // 0 for the direct solve
+  int iterations = 0;             // 0 for the direct solve
   double relativeResidual = 0.0;  // |S (b - A dv)| / |S (b - A z)|, 2-norms
   bool succeeded = false;
 };

@@ -7,38 +7,38 @@ namespace largesteps::cloth {
 
 enum class StepVerdict {
   Accepted,
-  AcceptedAtFloor,       // failed a check at the smallest step size, accepted because finite
-  RejectedStretch,       // a triangle's stretch changed by more than the limit
-  RejectedNonFinite,     // the candidate state has a NaN or infinity
+  AcceptedAtFloor,        // failed a check at the smallest step size, accepted because finite
+  RejectedStretch,        // a triangle's stretch changed by more than the limit
+  RejectedNonFinite,      // the candidate state has a NaN or infinity
   RejectedOverstretched,  // a triangle's | |w| - 1 | exceeds StepperSettings::strainLimit
-  RejectedSolveFailed,   // the linear solve did not converge
+  RejectedSolveFailed,    // the linear solve did not converge
 };
 
 struct StepProfile {
-  double stepSize = 0.0;        // s
-  double msForces = 0.0;        // element forces and Jacobians
-  double msAssembly = 0.0;      // A and b
-  double msSolve = 0.0;         // filtered PCG
-  double msIntegrate = 0.0;     // the new state (the stepper's checks are not in any stage)
+  double stepSize = 0.0;     // s
+  double msForces = 0.0;     // element forces and Jacobians
+  double msAssembly = 0.0;   // A and b
+  double msSolve = 0.0;      // filtered PCG
+  double msIntegrate = 0.0;  // the new state (the stepper's checks are not in any stage)
   int cgIterations = 0;
-  double cgResidual = 0.0;      // relative, at the end of the solve
+  double cgResidual = 0.0;  // relative, at the end of the solve
   bool solveConverged = true;
   double maxStretchChange = 0.0;  // largest | |w|new - |w|old | over triangles and directions
   StepVerdict verdict = StepVerdict::Accepted;
 };
 
 struct FrameProfile {
-  int steps = 0;                 // accepted steps (the frame's time was covered by these)
-  int rejected = 0;              // steps thrown away and retried smaller
-  int stepsAtFloor = 0;          // steps accepted at the floor despite a failed check
-  bool failed = false;           // a step at the floor was refused; the frame stopped there
-  int cgIterations = 0;          // over all attempted steps
+  int steps = 0;         // accepted steps (the frame's time was covered by these)
+  int rejected = 0;      // steps thrown away and retried smaller
+  int stepsAtFloor = 0;  // steps accepted at the floor despite a failed check
+  bool failed = false;   // a step at the floor was refused; the frame stopped there
+  int cgIterations = 0;  // over all attempted steps
   double cgResidualMax = 0.0;
   double msForces = 0.0, msAssembly = 0.0, msSolve = 0.0, msIntegrate = 0.0;
-  double msTotal = 0.0;          // wall-clock ms of the whole frame of this cloth
-  double cpuMsTotal = 0.0;       // CPU ms of the calling thread over the frame
-  double smallestStep = 0.0;     // s
-  double maxStrain = 0.0;        // largest | |w| - 1 | after the frame, over triangles and u, v
+  double msTotal = 0.0;       // wall-clock ms of the whole frame of this cloth
+  double cpuMsTotal = 0.0;    // CPU ms of the calling thread over the frame
+  double smallestStep = 0.0;  // s
+  double maxStrain = 0.0;     // largest | |w| - 1 | after the frame, over triangles and u, v
 
   void add(const StepProfile& step);
 };

@@ -18,7 +18,8 @@ class SymmetricBlockMatrix {
 
   Index rows() const { return rows_; }
   Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> diagonalBlock(Index row) const {
-    return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(diagonal_.data() + 9 * row);
+    return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(diagonal_.data() +
+                                                                          9 * row);
   }
 
   // result = A vector; returns vector . result (one pass for both). No aliasing.

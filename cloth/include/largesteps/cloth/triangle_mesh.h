@@ -11,7 +11,7 @@
 namespace largesteps::cloth {
 
 struct TriangleMesh {
-  ParticleVectors positions;                  // (particles) initial positions, m
+  ParticleVectors positions;                    // (particles) initial positions, m
   std::vector<std::array<Index, 3>> triangles;  // (triangles) particle indices, counter-clockwise
   // (triangles x 3) rest coordinates in metres of the flat cloth; u is the warp direction,
   // v the weft. The cloth is at rest where its triangles have exactly these shapes.

@@ -27,7 +27,11 @@ using ParticleVectors = std::vector<Vector3>;
 // velocities (m/s), forces (N), velocity changes. Particle i occupies entries 3i .. 3i+2.
 using Vector = Eigen::VectorXd;
 
-inline auto particle(Vector& vector, Index i) { return vector.segment<3>(3 * i); }
-inline auto particle(const Vector& vector, Index i) { return vector.segment<3>(3 * i); }
+inline auto particle(Vector& vector, Index i) {
+  return vector.segment<3>(3 * i);
+}
+inline auto particle(const Vector& vector, Index i) {
+  return vector.segment<3>(3 * i);
+}
 
 }  // namespace largesteps::cloth

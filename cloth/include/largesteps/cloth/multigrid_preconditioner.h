@@ -1,0 +1,106 @@
+#pragma once
+// An aggregation multigrid cycle on the cloth's own mesh, the preconditioner of the prefiltered
+// conjugate gradient (prefiltered_pcg.h). It removes much of the smooth error that block Jacobi
+// leaves, so the iteration count grows far more slowly with the resolution.
+//
+//   Built once per pattern: levels of about 4x fewer rows (aggregation.h) down to a few dozen,
+//     each numbered in the order of a colouring of its pattern, so that a Gauss-Seidel sweep
+//     walks its matrix front to back (relaxing colour by colour in the caller's numbering was
+//     measured 3x slower at 128x128: the rows of one colour are scattered through memory), and
+//     the rows of one colour can be relaxed on any number of threads with one result.
+//   Per solve (update): the finest level is the prefiltered S A S + I - S, copied into that
+//     order; the coarse operators are A_c = P^T A P with P piecewise constant (sums of blocks,
+//     gathered per coarse block); the smoother's diagonal blocks are inverted; the coarsest
+//     level is factored densely (Cholesky).
+//   Per application: one multicolour block Gauss-Seidel sweep before each coarse correction and
+//     one in reverse colour order after it; the coarse correction is scaled and each coarse
+//     level visited `coarseVisits` times (2: a W-cycle). The cycle is a fixed, symmetric positive
+//     definite operator, so plain PCG applies.
+//
+// Blocks outside the pattern (contact springs, BlockSparseMatrix::extraBlocks) are part of every
+// residual and every Galerkin product, and the smoother treats them Jacobi-style: with their
+// Frobenius norms added to the smoother's diagonal, M + M^T - A stays positive definite for the
+// smoother M, which keeps the cycle positive definite whatever the contacts couple.
+//
+// What it does not do well: bending is a fourth-order operator, and a piecewise-constant coarse
+// space represents smooth bending badly, so iteration counts still grow with the resolution
+// (README, "Multigrid"); smoothed aggregation would fix that at a higher set-up cost.
+
+#include <Eigen/Cholesky>
+#include <memory>
+#include <vector>
+
+#include "largesteps/cloth/aggregation.h"
+#include "largesteps/cloth/block_sparse_matrix.h"
+#include "largesteps/cloth/constraints.h"
+
+namespace largesteps::cloth {
+
+struct MultigridSettings {
+  Index coarsestRows = 32;  // a level this small is solved directly (dense Cholesky)
+  int maxLevels = 10;
+  int smoothingSweeps = 1;  // Gauss-Seidel sweeps before and after each coarse correction
+  // Multiplies each coarse correction: piecewise-constant transfer under-corrects smooth error
+  // (Vanek et al. 1996 smooth it instead; Notay 2010 over-corrects plain aggregates).
+  double coarseCorrectionScale = 1.5;
+  // Cycles on each coarse level per visit: 1 is a V-cycle, 2 a W-cycle (each coarse level is
+  // solved twice as well, so the deep levels lose less of what the two-level method gains).
+  int coarseVisits = 2;
+};
+
+class MultigridPreconditioner {
+ public:
+  // Builds the levels for matrices of this pattern.
+  void build(std::shared_ptr<const BlockSparsityPattern> pattern, const MultigridSettings& settings);
+  const BlockSparsityPattern* builtFor() const { return builtFor_.get(); }
+
+  // Takes A (the caller's numbering) and the filter S, and sets the finest level to
+  // S A S + I - S and every coarser one to its Galerkin product. False when a diagonal block or
+  // the coarsest level is singular.
+  bool update(const BlockSparseMatrix& matrix, const ParticleFilter& filter, int threads);
+
+  // out = cycle(in), from a zero guess, in the caller's numbering. No aliasing.
+  void apply(const Vector& in, Vector& out);
+
+  int levelCount() const { return static_cast<int>(levels_.size()); }
+  Index levelRows(int level) const { return levels_[level].rows; }
+  int levelColours(int level) const {
+    return static_cast<int>(levels_[level].colourStart.size()) - 1;
+  }
+  // Bytes of matrix values and indices one application streams (for the benchmark).
+  double bytesPerApplication() const;
+
+ private:
+  struct Level {
+    Index rows = 0;
+    BlockSparseMatrix matrix;           // in this level's colour order
+    std::vector<Index> colourStart;     // rows colourStart[c] .. colourStart[c+1]-1 have colour c
+    std::vector<double> smootherInverse;  // 9 per row
+    Vector rightHandSide, solution, extraProduct, residual, correction;
+    // Transfer to the next coarser level; unused on the coarsest.
+    Aggregation aggregation;
+    std::vector<Index> fineSlotStart, fineSlots;  // per coarse slot: the fine slots summed into it
+  };
+
+  void galerkin(const Level& fine, Level& coarse);
+  void cycle(std::size_t level, const Vector& rightHandSide, Vector& solution);
+  void sweep(Level& level, const Vector& rightHandSide, Vector& solution, bool forward,
+             bool zeroStart);
+  void restrictResidual(Level& fine, const Vector& rightHandSide, const Vector& solution,
+                        Vector& coarseRightHandSide);
+
+  std::shared_ptr<const BlockSparsityPattern> builtFor_;
+  MultigridSettings settings_;
+  int threads_ = 1;
+  std::vector<Level> levels_;
+  // The finest level's numbering: ordered[k] is the caller's row at position k; sourceSlot[s]
+  // the caller's slot of the finest level's slot s.
+  std::vector<Index> ordered_, positionOf_, sourceSlot_;
+  std::vector<double> extraNorm_;
+  std::vector<double> unusedPartials_;
+  Eigen::MatrixXd coarsest_;
+  Eigen::LLT<Eigen::MatrixXd> coarsestFactor_;
+  Eigen::VectorXd coarsestSolution_;
+};
+
+}  // namespace largesteps::cloth

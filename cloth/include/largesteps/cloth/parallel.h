@@ -1,0 +1,62 @@
+#pragma once
+// Loops over rows or elements spread across threads, with results that do not depend on the
+// thread count: every output entry is written by exactly one iteration, and every sum is taken
+// over fixed chunks (whose size depends only on the loop length) and then added up in chunk
+// order. So a run with 1 thread and a run with 2 give the same bits (tests/parallel_test.cpp).
+//
+// Small loops run on the calling thread: starting a parallel region costs a few microseconds,
+// more than a coarse multigrid level's whole sweep.
+
+#include <algorithm>
+#include <vector>
+
+#include "largesteps/cloth/types.h"
+
+namespace largesteps::cloth {
+
+// Threads the machine offers (OpenMP's default), at least 1.
+int hardwareThreadCount();
+// `requested` if positive, else hardwareThreadCount(); never more than the machine has.
+int resolveThreadCount(int requested);
+
+// Iterations per chunk and the smallest loop worth a parallel region.
+inline constexpr Index kChunkSize = 512;
+inline constexpr Index kParallelThreshold = 2048;
+
+inline Index chunkCount(Index count) {
+  return (count + kChunkSize - 1) / kChunkSize;
+}
+
+// Calls body(begin, end) over [0, count) in chunks, on up to `threads` threads.
+template <class Body>
+void parallelFor(int threads, Index count, Body&& body) {
+  const Index chunks = chunkCount(count);
+  if (threads <= 1 || count < kParallelThreshold) {
+    for (Index chunk = 0; chunk < chunks; ++chunk) {
+      body(chunk * kChunkSize, std::min(count, (chunk + 1) * kChunkSize));
+    }
+    return;
+  }
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (Index chunk = 0; chunk < chunks; ++chunk) {
+    body(chunk * kChunkSize, std::min(count, (chunk + 1) * kChunkSize));
+  }
+}
+
+// Sums body(begin, end) -> double over the chunks of [0, count), in chunk order. `partials`
+// is scratch, resized only when a longer loop comes.
+template <class Body>
+double parallelSum(int threads, Index count, std::vector<double>& partials, Body&& body) {
+  const Index chunks = chunkCount(count);
+  if (static_cast<Index>(partials.size()) < chunks)
+    partials.resize(chunks);
+  double* partial = partials.data();
+  parallelFor(threads, count,
+              [&](Index begin, Index end) { partial[begin / kChunkSize] = body(begin, end); });
+  double sum = 0.0;
+  for (Index chunk = 0; chunk < chunks; ++chunk)
+    sum += partial[chunk];
+  return sum;
+}
+
+}  // namespace largesteps::cloth

@@ -1,0 +1,46 @@
+#pragma once
+// The default linear solver of a step: preconditioned conjugate gradient on the prefiltered
+// system of Ascher & Boxerman (2003),
+//   (S A S + I - S) y = S (b - A z),   dv = y + z,
+// which is symmetric positive definite and holds the constraints exactly: every iterate stays
+// in the range of S (the preconditioner's output is filtered), so (I - S) dv = z to round-off,
+// as in the paper's modified PCG. Being an ordinary SPD system, it takes any SPD preconditioner;
+// this one uses the aggregation multigrid V-cycle (multigrid_preconditioner.h) built on it.
+//
+// Every pass over rows runs on up to `threads` threads with the same result for any count
+// (parallel.h). All buffers are sized on the first solve for an asset; later solves allocate
+// nothing unless contact blocks grow beyond any earlier step's.
+
+#include "largesteps/cloth/block_sparse_matrix.h"
+#include "largesteps/cloth/constraints.h"
+#include "largesteps/cloth/multigrid_preconditioner.h"
+#include "largesteps/cloth/solver_settings.h"
+
+namespace largesteps::cloth {
+
+class PrefilteredPcg {
+ public:
+  // velocityChange holds the warm start on entry (used when settings.warmStart) and the
+  // solution on return. `masses` (kg per particle) weigh the EnergyError rule's mass norm;
+  // null means 1 kg each.
+  PcgResult solve(const BlockSparseMatrix& matrix, const Vector& rightHandSide,
+                  const ParticleFilter& filter, const Vector& targetVelocityChange,
+                  const PcgSettings& settings, int threads, Vector& velocityChange,
+                  const std::vector<double>* masses = nullptr);
+
+  const MultigridPreconditioner& multigrid() const { return multigrid_; }
+  // Bytes of matrix data one iteration streams: the product with the system matrix and one
+  // V-cycle (for the benchmark's bandwidth figure).
+  double bytesPerIteration() const;
+  int threads() const { return threads_; }
+
+ private:
+  void precondition(const ParticleFilter& filter, Vector& out);
+
+  MultigridPreconditioner multigrid_;
+  Vector rightHandSide_, residual_, direction_, product_, preconditioned_, solution_;
+  std::vector<double> partials_;
+  int threads_ = 1;
+};
+
+}  // namespace largesteps::cloth

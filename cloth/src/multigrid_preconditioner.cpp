@@ -1,0 +1,402 @@
+#include "largesteps/cloth/multigrid_preconditioner.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "largesteps/cloth/parallel.h"
+#include "largesteps/cloth/prefilter.h"
+
+namespace largesteps::cloth {
+
+namespace {
+
+// Greedy colouring in row order: no two rows coupled by the pattern share a colour. Returns the
+// rows sorted by colour (stable) and the first position of each colour.
+std::vector<Index> colourOrder(const BlockSparsityPattern& pattern, std::vector<Index>& colourStart) {
+  std::vector<Index> colour(pattern.rows, -1);
+  std::vector<Index> seenBy;  // seenBy[c] == i when a neighbour of row i has colour c
+  Index colourCount = 0;
+  for (Index i = 0; i < pattern.rows; ++i) {
+    for (Index slot = pattern.rowStart[i]; slot < pattern.rowStart[i + 1]; ++slot) {
+      const Index c = colour[pattern.columns[slot]];
+      if (c >= 0) seenBy[c] = i;
+    }
+    Index chosen = 0;
+    while (chosen < colourCount && seenBy[chosen] == i) ++chosen;
+    if (chosen == colourCount) {
+      ++colourCount;
+      seenBy.push_back(-1);
+    }
+    colour[i] = chosen;
+  }
+  colourStart.assign(colourCount + 1, 0);
+  for (Index c : colour) ++colourStart[c + 1];
+  for (Index c = 0; c < colourCount; ++c) colourStart[c + 1] += colourStart[c];
+  std::vector<Index> order(pattern.rows);
+  std::vector<Index> next(colourStart.begin(), colourStart.end() - 1);
+  for (Index i = 0; i < pattern.rows; ++i) order[next[colour[i]]++] = i;
+  return order;
+}
+
+// The pattern renumbered so that row k is old row order[k]; sourceSlot[new slot] = old slot.
+BlockSparsityPattern renumber(const BlockSparsityPattern& pattern, const std::vector<Index>& order,
+                              std::vector<Index>& positionOf, std::vector<Index>& sourceSlot) {
+  positionOf.assign(pattern.rows, 0);
+  for (Index k = 0; k < pattern.rows; ++k) positionOf[order[k]] = k;
+  BlockSparsityPattern result;
+  result.rows = pattern.rows;
+  result.rowStart.assign(pattern.rows + 1, 0);
+  result.diagonalSlot.assign(pattern.rows, -1);
+  result.columns.reserve(pattern.columns.size());
+  sourceSlot.clear();
+  sourceSlot.reserve(pattern.columns.size());
+  std::vector<std::pair<Index, Index>> row;  // (new column, old slot)
+  for (Index k = 0; k < pattern.rows; ++k) {
+    const Index old = order[k];
+    row.clear();
+    for (Index slot = pattern.rowStart[old]; slot < pattern.rowStart[old + 1]; ++slot) {
+      row.emplace_back(positionOf[pattern.columns[slot]], slot);
+    }
+    std::sort(row.begin(), row.end());
+    for (const auto& [column, slot] : row) {
+      if (column == k) result.diagonalSlot[k] = static_cast<Index>(result.columns.size());
+      result.columns.push_back(column);
+      sourceSlot.push_back(slot);
+    }
+    result.rowStart[k + 1] = static_cast<Index>(result.columns.size());
+  }
+  return result;
+}
+
+// Renames the aggregates by positionOf and rebuilds the member lists.
+void renameAggregates(Aggregation& aggregation, const std::vector<Index>& positionOf) {
+  for (Index& aggregate : aggregation.aggregateOf) aggregate = positionOf[aggregate];
+  aggregation.memberStart.assign(aggregation.coarseCount + 1, 0);
+  for (Index aggregate : aggregation.aggregateOf) ++aggregation.memberStart[aggregate + 1];
+  for (Index a = 0; a < aggregation.coarseCount; ++a) {
+    aggregation.memberStart[a + 1] += aggregation.memberStart[a];
+  }
+  std::vector<Index> next(aggregation.memberStart.begin(), aggregation.memberStart.end() - 1);
+  for (Index i = 0; i < static_cast<Index>(aggregation.aggregateOf.size()); ++i) {
+    aggregation.members[next[aggregation.aggregateOf[i]]++] = i;
+  }
+}
+
+// t = E x over the extra blocks alone.
+void multiplyExtraBlocks(const BlockSparseMatrix& matrix, const Vector& vector, Vector& result) {
+  result.setZero();
+  for (const BlockSparseMatrix::ExtraBlock& extra : matrix.extraBlocks()) {
+    result.segment<3>(3 * extra.row) += extra.value * vector.segment<3>(3 * extra.column);
+  }
+}
+
+// r_i = b_i - t_i - sum_j A_ij x_j for row i (t: the extra blocks' product, or null).
+inline void rowResidual(const BlockSparsityPattern& pattern, const double* values, const double* b,
+                        const double* t, const double* x, Index i, double residual[3]) {
+  double r0 = b[3 * i], r1 = b[3 * i + 1], r2 = b[3 * i + 2];
+  if (t != nullptr) {
+    r0 -= t[3 * i];
+    r1 -= t[3 * i + 1];
+    r2 -= t[3 * i + 2];
+  }
+  for (Index slot = pattern.rowStart[i]; slot < pattern.rowStart[i + 1]; ++slot) {
+    const double* block = values + 9 * slot;
+    const double* xj = x + 3 * pattern.columns[slot];
+    r0 -= block[0] * xj[0] + block[1] * xj[1] + block[2] * xj[2];
+    r1 -= block[3] * xj[0] + block[4] * xj[1] + block[5] * xj[2];
+    r2 -= block[6] * xj[0] + block[7] * xj[1] + block[8] * xj[2];
+  }
+  residual[0] = r0;
+  residual[1] = r1;
+  residual[2] = r2;
+}
+
+}  // namespace
+
+void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> pattern,
+                                    const MultigridSettings& settings) {
+  builtFor_ = pattern;
+  settings_ = settings;
+  levels_.clear();
+  levels_.reserve(std::max(1, settings.maxLevels));
+  // Each level has a natural numbering (the caller's on the finest, the order the aggregates
+  // were formed in below it), in which neighbours are near each other and greedy matching forms
+  // compact aggregates, and a storage numbering, its colour order. Aggregation works in the
+  // first; the matrices live in the second.
+  BlockSparsityPattern natural = *pattern;
+  std::vector<Index> colourStart;
+  std::vector<Index> order = colourOrder(natural, colourStart);
+  std::vector<Index> position, unusedSlots;
+  auto stored = std::make_shared<const BlockSparsityPattern>(
+      renumber(natural, order, positionOf_, sourceSlot_));
+  ordered_ = order;
+  position = positionOf_;
+  while (true) {
+    Level& level = levels_.emplace_back();
+    level.rows = stored->rows;
+    level.matrix = BlockSparseMatrix(stored);
+    level.colourStart = colourStart;
+    level.smootherInverse.assign(9 * static_cast<std::size_t>(level.rows), 0.0);
+    for (Vector* vector : {&level.rightHandSide, &level.solution, &level.extraProduct,
+                           &level.residual, &level.correction}) {
+      vector->setZero(3 * level.rows);
+    }
+    if (level.rows <= settings.coarsestRows ||
+        static_cast<int>(levels_.size()) >= settings.maxLevels) {
+      break;
+    }
+    Aggregation aggregation = aggregateByMatching(natural);
+    // Stop when matching no longer shrinks the level (a mesh of isolated particles, say).
+    if (4 * aggregation.coarseCount > 3 * level.rows) break;
+    BlockSparsityPattern coarseNatural = coarsePattern(natural, aggregation);
+    std::vector<Index> coarseOrder = colourOrder(coarseNatural, colourStart);
+    std::vector<Index> coarsePosition;
+    auto coarse = std::make_shared<const BlockSparsityPattern>(
+        renumber(coarseNatural, coarseOrder, coarsePosition, unusedSlots));
+    // The aggregation in storage numbers on both sides.
+    std::vector<Index> naturalAggregate = aggregation.aggregateOf;
+    for (Index k = 0; k < level.rows; ++k) {
+      aggregation.aggregateOf[k] = naturalAggregate[order[k]];
+    }
+    renameAggregates(aggregation, coarsePosition);
+    // For each coarse slot, the fine slots it sums, in ascending order (a gather, so the
+    // Galerkin product runs on any number of threads with one result).
+    const Index coarseSlots = coarse->slotCount();
+    std::vector<Index> target(stored->slotCount());
+    level.fineSlotStart.assign(coarseSlots + 1, 0);
+    for (Index i = 0; i < stored->rows; ++i) {
+      for (Index slot = stored->rowStart[i]; slot < stored->rowStart[i + 1]; ++slot) {
+        target[slot] = coarse->findSlot(aggregation.aggregateOf[i],
+                                        aggregation.aggregateOf[stored->columns[slot]]);
+        ++level.fineSlotStart[target[slot] + 1];
+      }
+    }
+    for (Index s = 0; s < coarseSlots; ++s) level.fineSlotStart[s + 1] += level.fineSlotStart[s];
+    level.fineSlots.resize(stored->slotCount());
+    std::vector<Index> next(level.fineSlotStart.begin(), level.fineSlotStart.end() - 1);
+    for (Index slot = 0; slot < stored->slotCount(); ++slot) {
+      level.fineSlots[next[target[slot]]++] = slot;
+    }
+    level.aggregation = std::move(aggregation);
+    natural = std::move(coarseNatural);
+    order = std::move(coarseOrder);
+    position = std::move(coarsePosition);
+    stored = coarse;
+  }
+  const Index coarsestSize = 3 * levels_.back().rows;
+  coarsest_.setZero(coarsestSize, coarsestSize);
+  coarsestSolution_.setZero(coarsestSize);
+}
+
+void MultigridPreconditioner::galerkin(const Level& fine, Level& coarse) {
+  const BlockSparsityPattern& pattern = coarse.matrix.pattern();
+  const double* fineValues = fine.matrix.values();
+  double* coarseValues = coarse.matrix.values();
+  coarse.matrix.extraBlocks().clear();
+  parallelFor(threads_, pattern.rows, [&](Index begin, Index end) {
+    for (Index slot = pattern.rowStart[begin]; slot < pattern.rowStart[end]; ++slot) {
+      double sum[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+      for (Index k = fine.fineSlotStart[slot]; k < fine.fineSlotStart[slot + 1]; ++k) {
+        const double* block = fineValues + 9 * fine.fineSlots[k];
+        for (int entry = 0; entry < 9; ++entry) sum[entry] += block[entry];
+      }
+      for (int entry = 0; entry < 9; ++entry) coarseValues[9 * slot + entry] = sum[entry];
+    }
+  });
+  for (const BlockSparseMatrix::ExtraBlock& extra : fine.matrix.extraBlocks()) {
+    coarse.matrix.addExtraBlock(fine.aggregation.aggregateOf[extra.row],
+                                fine.aggregation.aggregateOf[extra.column], extra.value);
+  }
+}
+
+bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const ParticleFilter& filter,
+                                     int threads) {
+  threads_ = std::max(1, threads);
+  // The finest level: A in colour order, then prefiltered.
+  Level& finest = levels_.front();
+  const BlockSparsityPattern& pattern = finest.matrix.pattern();
+  const double* source = matrix.values();
+  double* values = finest.matrix.values();
+  parallelFor(threads_, pattern.rows, [&](Index begin, Index end) {
+    for (Index slot = pattern.rowStart[begin]; slot < pattern.rowStart[end]; ++slot) {
+      std::copy_n(source + 9 * sourceSlot_[slot], 9, values + 9 * slot);
+    }
+  });
+  finest.matrix.extraBlocks().clear();
+  for (const BlockSparseMatrix::ExtraBlock& extra : matrix.extraBlocks()) {
+    finest.matrix.extraBlocks().push_back(
+        {positionOf_[extra.row], positionOf_[extra.column], extra.value});
+  }
+  prefilterInPlace(finest.matrix, filter, &positionOf_);
+  for (std::size_t l = 1; l < levels_.size(); ++l) galerkin(levels_[l - 1], levels_[l]);
+
+  bool invertible = true;
+  for (Level& level : levels_) {
+    const BlockSparseMatrix& a = level.matrix;
+    extraNorm_.assign(level.rows, 0.0);
+    for (const BlockSparseMatrix::ExtraBlock& extra : a.extraBlocks()) {
+      extraNorm_[extra.row] += extra.value.norm();
+    }
+    for (Index i = 0; i < level.rows; ++i) {
+      Matrix3 diagonal = a.diagonalBlock(i);
+      diagonal.diagonal().array() += extraNorm_[i];
+      const Matrix3 inverse = diagonal.inverse();
+      if (!inverse.allFinite()) invertible = false;
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+          level.smootherInverse.data() + 9 * i) = inverse;
+    }
+  }
+  // The coarsest level, dense: a few dozen rows, so its Cholesky factor costs microseconds.
+  const BlockSparseMatrix& last = levels_.back().matrix;
+  const BlockSparsityPattern& lastPattern = last.pattern();
+  coarsest_.setZero();
+  for (Index i = 0; i < lastPattern.rows; ++i) {
+    for (Index slot = lastPattern.rowStart[i]; slot < lastPattern.rowStart[i + 1]; ++slot) {
+      coarsest_.block<3, 3>(3 * i, 3 * lastPattern.columns[slot]) += last.block(slot);
+    }
+  }
+  for (const BlockSparseMatrix::ExtraBlock& extra : last.extraBlocks()) {
+    coarsest_.block<3, 3>(3 * extra.row, 3 * extra.column) += extra.value;
+  }
+  coarsestFactor_.compute(coarsest_);
+  return invertible && coarsestFactor_.info() == Eigen::Success;
+}
+
+void MultigridPreconditioner::sweep(Level& level, const Vector& rightHandSide, Vector& solution,
+                                    bool forward, bool zeroStart) {
+  const BlockSparseMatrix& a = level.matrix;
+  const BlockSparsityPattern& pattern = a.pattern();
+  const bool extras = !a.extraBlocks().empty() && !zeroStart;
+  if (extras) multiplyExtraBlocks(a, solution, level.extraProduct);
+  const Index colours = static_cast<Index>(level.colourStart.size()) - 1;
+  const double* values = a.values();
+  const double* inverse = level.smootherInverse.data();
+  const double* b = rightHandSide.data();
+  const double* t = extras ? level.extraProduct.data() : nullptr;
+  double* x = solution.data();
+  if (zeroStart) solution.setZero();
+  for (Index step = 0; step < colours; ++step) {
+    const Index colour = forward ? step : colours - 1 - step;
+    const Index first = level.colourStart[colour];
+    const Index count = level.colourStart[colour + 1] - first;
+    // From a zero guess the first colour sees only b: x_i = D'^-1 b_i.
+    const bool onlyRightHandSide = zeroStart && step == 0;
+    parallelFor(threads_, count, [&](Index begin, Index end) {
+      for (Index i = first + begin; i < first + end; ++i) {
+        // x_i += D'^-1 (b_i - (E x_old)_i - sum_j A_ij x_j): in place, so the rows of the
+        // colours already relaxed enter with their new values (Gauss-Seidel).
+        double r[3] = {b[3 * i], b[3 * i + 1], b[3 * i + 2]};
+        if (!onlyRightHandSide) rowResidual(pattern, values, b, t, x, i, r);
+        const double* d = inverse + 9 * i;
+        x[3 * i] += d[0] * r[0] + d[1] * r[1] + d[2] * r[2];
+        x[3 * i + 1] += d[3] * r[0] + d[4] * r[1] + d[5] * r[2];
+        x[3 * i + 2] += d[6] * r[0] + d[7] * r[1] + d[8] * r[2];
+      }
+    });
+  }
+}
+
+void MultigridPreconditioner::restrictResidual(Level& fine, const Vector& rightHandSide,
+                                               const Vector& solution,
+                                               Vector& coarseRightHandSide) {
+  const BlockSparseMatrix& a = fine.matrix;
+  const bool extras = !a.extraBlocks().empty();
+  if (extras) multiplyExtraBlocks(a, solution, fine.extraProduct);
+  const BlockSparsityPattern& pattern = a.pattern();
+  const double* values = a.values();
+  const double* b = rightHandSide.data();
+  const double* x = solution.data();
+  const double* t = extras ? fine.extraProduct.data() : nullptr;
+  double* residual = fine.residual.data();
+  // Rows in storage order (a front-to-back pass over the matrix), then each aggregate sums its
+  // members' residuals. Summing the members' rows on the spot instead reads the matrix out of
+  // order, because an aggregate's members have different colours: measured 2x slower.
+  parallelFor(threads_, fine.rows, [&](Index begin, Index end) {
+    for (Index i = begin; i < end; ++i) rowResidual(pattern, values, b, t, x, i, residual + 3 * i);
+  });
+  double* coarse = coarseRightHandSide.data();
+  const Aggregation& aggregation = fine.aggregation;
+  parallelFor(threads_, aggregation.coarseCount, [&](Index begin, Index end) {
+    for (Index aggregate = begin; aggregate < end; ++aggregate) {
+      double sum[3] = {0.0, 0.0, 0.0};
+      for (Index m = aggregation.memberStart[aggregate];
+           m < aggregation.memberStart[aggregate + 1]; ++m) {
+        const double* r = residual + 3 * aggregation.members[m];
+        sum[0] += r[0];
+        sum[1] += r[1];
+        sum[2] += r[2];
+      }
+      coarse[3 * aggregate] = sum[0];
+      coarse[3 * aggregate + 1] = sum[1];
+      coarse[3 * aggregate + 2] = sum[2];
+    }
+  });
+}
+
+void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, Vector& solution) {
+  if (l + 1 == levels_.size()) {
+    coarsestSolution_ = coarsestFactor_.solve(rightHandSide);
+    solution = coarsestSolution_;
+    return;
+  }
+  Level& level = levels_[l];
+  Level& coarse = levels_[l + 1];
+  for (int s = 0; s < settings_.smoothingSweeps; ++s) {
+    sweep(level, rightHandSide, solution, true, s == 0);
+  }
+  restrictResidual(level, rightHandSide, solution, coarse.rightHandSide);
+  cycle(l + 1, coarse.rightHandSide, coarse.solution);
+  if (l + 2 < levels_.size()) {
+    for (int visit = 1; visit < settings_.coarseVisits; ++visit) {
+      coarse.matrix.multiplyAndDot(coarse.solution, coarse.residual, threads_, unusedPartials_);
+      coarse.residual = coarse.rightHandSide - coarse.residual;
+      cycle(l + 1, coarse.residual, coarse.correction);
+      coarse.solution += coarse.correction;
+    }
+  }
+  const double scale = settings_.coarseCorrectionScale;
+  const Vector& correction = coarse.solution;
+  parallelFor(threads_, level.rows, [&](Index begin, Index end) {
+    for (Index i = begin; i < end; ++i) {
+      particle(solution, i) += scale * particle(correction, level.aggregation.aggregateOf[i]);
+    }
+  });
+  for (int s = 0; s < settings_.smoothingSweeps; ++s) {
+    sweep(level, rightHandSide, solution, false, false);
+  }
+}
+
+void MultigridPreconditioner::apply(const Vector& in, Vector& out) {
+  Level& finest = levels_.front();
+  const Index rows = finest.rows;
+  parallelFor(threads_, rows, [&](Index begin, Index end) {
+    for (Index k = begin; k < end; ++k) particle(finest.rightHandSide, k) = particle(in, ordered_[k]);
+  });
+  cycle(0, finest.rightHandSide, finest.solution);
+  parallelFor(threads_, rows, [&](Index begin, Index end) {
+    for (Index k = begin; k < end; ++k) particle(out, ordered_[k]) = particle(finest.solution, k);
+  });
+}
+
+double MultigridPreconditioner::bytesPerApplication() const {
+  // Per level and visit: each sweep and the residual read every block (72 bytes) and its
+  // column index (4 bytes) plus the row starts; a second visit adds one residual product.
+  // The coarsest level reads its dense factor twice (forward and back substitution).
+  double bytes = 0.0;
+  double visits = 1.0;
+  for (std::size_t l = 0; l < levels_.size(); ++l) {
+    const BlockSparsityPattern& pattern = levels_[l].matrix.pattern();
+    const double matrixBytes = 76.0 * pattern.slotCount() + 4.0 * pattern.rows;
+    if (l + 1 == levels_.size()) {
+      const double n = static_cast<double>(coarsest_.rows());
+      bytes += visits * 8.0 * n * n;
+      break;
+    }
+    bytes += visits * (2.0 * settings_.smoothingSweeps + 1.0) * matrixBytes;
+    if (l > 0) bytes += (visits - visits / settings_.coarseVisits) * matrixBytes;
+    if (l + 2 < levels_.size()) visits *= settings_.coarseVisits;
+  }
+  return bytes;
+}
+
+}  // namespace largesteps::cloth
