@@ -34,6 +34,8 @@ largesteps_add_test(block_matrix_test block_matrix_test.cpp)
 largesteps_add_test(filtered_pcg_test filtered_pcg_test.cpp)
 largesteps_add_scene_test(determinism_test determinism_test.cpp)
 largesteps_add_scene_test(constraint_step_test constraint_step_test.cpp)
+largesteps_add_scene_test(multigrid_test multigrid_test.cpp)
+largesteps_add_scene_test(prefiltered_pcg_test prefiltered_pcg_test.cpp)
 
 if(TARGET largesteps)
   add_test(NAME command_line COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh

@@ -33,6 +33,13 @@ expect_usage_error "unknown command 'walk'" walk
 expect_usage_error "--json needs a value" bench --json
 expect_usage_error "takes one SCENE, got 'hanging-sheet' and 'free-fall'" run hanging-sheet free-fall
 expect_usage_error "--res expects a whole number from 3 to 256" run hanging-sheet --res 1024
+expect_usage_error "--threads expects a whole number from 0 to 256, got '-1'" run hanging-sheet --threads -1
+expect_usage_error "--threads expects a whole number from 0 to 256, got 'all'" run hanging-sheet --threads all
+expect_usage_error "--preconditioner expects block-jacobi or multigrid, got 'ilu'" run hanging-sheet --preconditioner ilu
+expect_usage_error "--stopping expects residual or error, got 'energy'" run hanging-sheet --stopping energy
+expect_usage_error "--preconditioner needs a value" run hanging-sheet --preconditioner
+expect_usage_error "--paper-solver is not a bench flag" bench --paper-solver
+expect_usage_error "--strain-bound expects a number" bench --strain-bound -1
 
 # An output that cannot be written is an error with its own status (3), not a silent success.
 expect_status() {  # status expected-text arguments...
@@ -73,6 +80,15 @@ rows=$(($(wc -l <"$work/a/stats.csv") - 1))
 for frame in 0001 0005; do
   [ -s "$work/a/frame_$frame.obj" ] || { echo "FAIL: frame_$frame.obj missing"; failures=$((failures + 1)); }
 done
+
+# The solver and thread flags give a good run.
+if ! "$program" run hanging-sheet --res 8 --frames 3 --threads 2 --preconditioner block-jacobi \
+    --quiet --out "$work/c" >"$work/out" 2>"$work/err"; then
+  echo "FAIL: a run with --threads 2 --preconditioner block-jacobi exited non-zero: $(cat "$work/err")"
+  failures=$((failures + 1))
+fi
+rows=$(($(wc -l <"$work/c/stats.csv") - 1))
+[ "$rows" -eq 3 ] || { echo "FAIL: --threads 2 --preconditioner block-jacobi wrote $rows rows, expected 3"; failures=$((failures + 1)); }
 
 # A shorter run into the same folder leaves no OBJ of the longer one behind.
 "$program" run hanging-sheet --res 8 --frames 2 --obj --quiet --out "$work/a" >/dev/null

@@ -24,13 +24,13 @@ void ImplicitEuler::step(const StepInputs& inputs, const ClothState& current, do
                 targetVelocityChange_);
     correction_ = h * current.velocities + inputs.positionCorrection;
     evaluateElements(inputs.asset, inputs.forces, current.positions, current.velocities,
-                     correction_, coefficients, elements_);
+                     correction_, coefficients, elements_, inputs.threads);
   }
   {
     StageTimer timer(profile.msAssembly);
     // A = M + h D + h^2 K, b = h (f0 - K (h v0 + y))  (equation 15 with 18).
     assembleSystem(inputs.asset, elements_, coefficients, inputs.masses, inputs.externalForce,
-                   &matrix_, rightHandSide_);
+                   &matrix_, rightHandSide_, inputs.threads);
   }
   {
     StageTimer timer(profile.msSolve);

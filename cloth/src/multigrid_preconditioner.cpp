@@ -138,7 +138,7 @@ void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> 
     level.colourStart = colourStart;
     level.smootherInverse.assign(9 * static_cast<std::size_t>(level.rows), 0.0);
     for (Vector* vector : {&level.rightHandSide, &level.solution, &level.extraProduct,
-                           &level.residual, &level.correction}) {
+                           &level.residual, &level.revisitRightHandSide, &level.correction}) {
       vector->setZero(3 * level.rows);
     }
     if (level.rows <= settings.coarsestRows ||
@@ -237,14 +237,20 @@ bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const Part
     for (const BlockSparseMatrix::ExtraBlock& extra : a.extraBlocks()) {
       extraNorm_[extra.row] += extra.value.norm();
     }
-    for (Index i = 0; i < level.rows; ++i) {
-      Matrix3 diagonal = a.diagonalBlock(i);
-      diagonal.diagonal().array() += extraNorm_[i];
-      const Matrix3 inverse = diagonal.inverse();
-      if (!inverse.allFinite()) invertible = false;
-      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
-          level.smootherInverse.data() + 9 * i) = inverse;
-    }
+    const Index singular = static_cast<Index>(parallelSum(
+        threads_, level.rows, partials_, [&](Index begin, Index end) {
+          double count = 0.0;
+          for (Index i = begin; i < end; ++i) {
+            Matrix3 diagonal = a.diagonalBlock(i);
+            diagonal.diagonal().array() += extraNorm_[i];
+            const Matrix3 inverse = diagonal.inverse();
+            if (!inverse.allFinite()) count += 1.0;
+            Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+                level.smootherInverse.data() + 9 * i) = inverse;
+          }
+          return count;
+        }));
+    if (singular > 0) invertible = false;
   }
   // The coarsest level, dense: a few dozen rows, so its Cholesky factor costs microseconds.
   const BlockSparseMatrix& last = levels_.back().matrix;
@@ -348,9 +354,10 @@ void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, 
   cycle(l + 1, coarse.rightHandSide, coarse.solution);
   if (l + 2 < levels_.size()) {
     for (int visit = 1; visit < settings_.coarseVisits; ++visit) {
-      coarse.matrix.multiplyAndDot(coarse.solution, coarse.residual, threads_, unusedPartials_);
-      coarse.residual = coarse.rightHandSide - coarse.residual;
-      cycle(l + 1, coarse.residual, coarse.correction);
+      Vector& revisit = coarse.revisitRightHandSide;
+      coarse.matrix.multiplyAndDot(coarse.solution, revisit, threads_, unusedPartials_);
+      revisit = coarse.rightHandSide - revisit;
+      cycle(l + 1, revisit, coarse.correction);
       coarse.solution += coarse.correction;
     }
   }

@@ -8,16 +8,24 @@ void prefilterInPlace(BlockSparseMatrix& matrix, const ParticleFilter& filter,
                       const std::vector<Index>* positionOf) {
   if (filter.particles.empty()) return;
   const BlockSparsityPattern& pattern = matrix.pattern();
-  // filterOfRow[row] = index into the filter, or -1 for a free particle.
-  std::vector<Index> filterOfRow(pattern.rows, -1);
+  // (row in the matrix, index into the filter) of each constrained particle, sorted by row.
+  // Kept between calls so that a step allocates nothing once the constraint count is stable.
+  thread_local std::vector<std::pair<Index, Index>> constrained;
+  constrained.clear();
   for (std::size_t k = 0; k < filter.particles.size(); ++k) {
     const Index particleIndex = filter.particles[k];
-    filterOfRow[positionOf != nullptr ? (*positionOf)[particleIndex] : particleIndex] =
-        static_cast<Index>(k);
+    constrained.emplace_back(positionOf != nullptr ? (*positionOf)[particleIndex] : particleIndex,
+                             static_cast<Index>(k));
   }
-  for (Index c = 0; c < pattern.rows; ++c) {
-    if (filterOfRow[c] < 0) continue;
-    const Matrix3& s = filter.filters[filterOfRow[c]];
+  std::sort(constrained.begin(), constrained.end());
+  const auto filterOf = [&](Index row) -> const Matrix3* {
+    const auto found = std::lower_bound(constrained.begin(), constrained.end(),
+                                        std::pair<Index, Index>(row, -1));
+    if (found == constrained.end() || found->first != row) return nullptr;
+    return &filter.filters[found->second];
+  };
+  for (const auto& [c, k] : constrained) {
+    const Matrix3& s = filter.filters[k];
     for (Index slot = pattern.rowStart[c]; slot < pattern.rowStart[c + 1]; ++slot) {
       const Index j = pattern.columns[slot];
       if (j == c) continue;
@@ -29,10 +37,8 @@ void prefilterInPlace(BlockSparseMatrix& matrix, const ParticleFilter& filter,
     matrix.block(diagonal) = s * Matrix3(matrix.block(diagonal)) * s + (Matrix3::Identity() - s);
   }
   for (BlockSparseMatrix::ExtraBlock& extra : matrix.extraBlocks()) {
-    if (filterOfRow[extra.row] >= 0) extra.value = filter.filters[filterOfRow[extra.row]] * extra.value;
-    if (filterOfRow[extra.column] >= 0) {
-      extra.value = extra.value * filter.filters[filterOfRow[extra.column]];
-    }
+    if (const Matrix3* s = filterOf(extra.row)) extra.value = *s * extra.value;
+    if (const Matrix3* s = filterOf(extra.column)) extra.value = extra.value * *s;
   }
 }
 

@@ -9,6 +9,11 @@ constexpr double kSheetSize = 1.0;     // m
 constexpr double kSheetHeight = 1.5;   // m above the origin
 constexpr double kPaperFrameRate = 30.0;  // frames per second
 constexpr int kDefaultFrames = 120;
+// The hanging sheet is held by two clips of this radius at its v = 0 corners (m). A clip of a
+// fixed size, rather than one pinned particle, keeps the corner stress, and so the largest
+// strain, independent of the resolution: one particle carrying half the weight at 128x128 had
+// 2% strain against 0.5% at 32x32. Below 64x64 a clip holds only the corner particle.
+constexpr double kClipRadius = 0.03;
 
 engine::Scene sheetScene(const std::string& name, const SceneOptions& options, bool pinned) {
   const cloth::TriangleMesh mesh = cloth::makeGridSheet(
@@ -18,8 +23,16 @@ engine::Scene sheetScene(const std::string& name, const SceneOptions& options, b
   settings.material.stretchStiffness *= options.stiffnessScale;
   auto sheet = std::make_unique<cloth::Cloth>(cloth::ClothAsset::fromMesh(mesh), settings);
   if (pinned) {
-    sheet->pin(0);                                              // (u, v) = (0, 0)
-    sheet->pin(static_cast<cloth::Index>(options.resolution - 1));  // (u, v) = (1, 0)
+    const cloth::Vector3 corners[2] = {mesh.positions[0],                           // (u, v) = (0, 0)
+                                       mesh.positions[options.resolution - 1]};     // (u, v) = (1, 0)
+    for (cloth::Index i = 0; i < static_cast<cloth::Index>(mesh.positions.size()); ++i) {
+      for (const cloth::Vector3& corner : corners) {
+        if ((mesh.positions[i] - corner).norm() <= kClipRadius) {
+          sheet->pin(i);
+          break;
+        }
+      }
+    }
   }
   engine::Scene scene;
   scene.name = name;

@@ -20,7 +20,8 @@ struct SceneOptions {
   cloth::ClothSettings cloth;   // everything else about the cloth, defaults as documented
 };
 
-// A 1 m x 1 m sheet, held horizontal at 1.5 m, pinned at its two corners on the v = 0 edge so
+// A 1 m x 1 m sheet, held horizontal at 1.5 m, clipped at its two corners on the v = 0 edge
+// (every particle within 3 cm of the corner pinned) so
 // it swings down and hangs. 30 frames per second (the paper's rate), 120 frames.
 engine::Scene buildHangingSheet(const SceneOptions& options);
 

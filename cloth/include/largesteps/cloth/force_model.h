@@ -1,12 +1,14 @@
 #pragma once
 // The internal forces of a cloth and how they enter the linear system.
 //
-// Two passes, so that each stage of the step can be timed and later spread over threads
-// without write conflicts:
+// Two passes, so that each stage of the step can be timed and spread over threads without
+// write conflicts:
 //   evaluateElements: per triangle and per bending stencil, the element's contribution in a
 //     compact form (a 6-vector and 6x6 matrix against F per triangle, a gradient and two scalars
 //     per stencil), written to that element's own slot of ElementBuffers;
-//   assembleSystem: sums the contributions into the block matrix A and the right-hand side b.
+//   assembleSystem: sums the contributions into the block matrix A and the right-hand side b,
+//     each thread into its own rows and in element order, so the sums come out the same on any
+//     number of threads.
 //
 // With D = -df/dv and K = -df/dx (projected, see stretch_energy.h and shear_energy.h):
 //   A = massScale M + dampingScale D + stiffnessScale K
@@ -71,13 +73,15 @@ TriangleDeformation triangleDeformation(const TriangleConstants& triangle, const
 // `correction` is w (see above); pass an empty vector when correctionScale is zero.
 void evaluateElements(const ClothAsset& asset, const ForceModel& model, const Vector& positions,
                       const Vector& velocities, const Vector& correction,
-                      const SystemCoefficients& coefficients, ElementBuffers& buffers);
+                      const SystemCoefficients& coefficients, ElementBuffers& buffers,
+                      int threads = 1);
 
 // Writes b (sized 3n) and, when `matrix` is not null, A. `masses` per particle (kg);
 // `externalForce` (3n, N) is added to the internal forces.
 void assembleSystem(const ClothAsset& asset, const ElementBuffers& buffers,
                     const SystemCoefficients& coefficients, const std::vector<double>& masses,
-                    const Vector& externalForce, BlockSparseMatrix* matrix, Vector& rightHandSide);
+                    const Vector& externalForce, BlockSparseMatrix* matrix, Vector& rightHandSide,
+                    int threads = 1);
 
 // Total internal elastic energy (J), for tests and diagnostics.
 double internalEnergy(const ClothAsset& asset, const ForceModel& model, const Vector& positions);

@@ -76,7 +76,9 @@ class MultigridPreconditioner {
     BlockSparseMatrix matrix;           // in this level's colour order
     std::vector<Index> colourStart;     // rows colourStart[c] .. colourStart[c+1]-1 have colour c
     std::vector<double> smootherInverse;  // 9 per row
-    Vector rightHandSide, solution, extraProduct, residual, correction;
+    // residual is the scratch of this level's own residual pass; revisitRightHandSide the
+    // right-hand side of a second visit (it must not be `residual`, which that visit rewrites).
+    Vector rightHandSide, solution, extraProduct, residual, revisitRightHandSide, correction;
     // Transfer to the next coarser level; unused on the coarsest.
     Aggregation aggregation;
     std::vector<Index> fineSlotStart, fineSlots;  // per coarse slot: the fine slots summed into it
@@ -97,7 +99,7 @@ class MultigridPreconditioner {
   // the caller's slot of the finest level's slot s.
   std::vector<Index> ordered_, positionOf_, sourceSlot_;
   std::vector<double> extraNorm_;
-  std::vector<double> unusedPartials_;
+  std::vector<double> unusedPartials_, partials_;
   Eigen::MatrixXd coarsest_;
   Eigen::LLT<Eigen::MatrixXd> coarsestFactor_;
   Eigen::VectorXd coarsestSolution_;

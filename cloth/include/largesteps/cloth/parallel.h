@@ -20,8 +20,8 @@ int hardwareThreadCount();
 int resolveThreadCount(int requested);
 
 // Iterations per chunk and the smallest loop worth a parallel region.
-inline constexpr Index kChunkSize = 512;
-inline constexpr Index kParallelThreshold = 2048;
+inline constexpr Index kChunkSize = 256;
+inline constexpr Index kParallelThreshold = 1024;
 
 inline Index chunkCount(Index count) {
   return (count + kChunkSize - 1) / kChunkSize;
@@ -40,6 +40,24 @@ void parallelFor(int threads, Index count, Body&& body) {
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (Index chunk = 0; chunk < chunks; ++chunk) {
     body(chunk * kChunkSize, std::min(count, (chunk + 1) * kChunkSize));
+  }
+}
+
+// Calls body(begin, end) once per thread on contiguous, nearly equal parts of [0, count). For
+// loops whose result must not depend on where the parts are cut: the assembly, where each
+// thread adds the elements touching its own rows in ascending element order, so every sum is
+// taken in element order whatever the thread count.
+template <class Body>
+void parallelRanges(int threads, Index count, Body&& body) {
+  if (threads <= 1 || count < kParallelThreshold) {
+    body(Index{0}, count);
+    return;
+  }
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
+  for (int part = 0; part < threads; ++part) {
+    const auto begin = static_cast<Index>(static_cast<long long>(count) * part / threads);
+    const auto end = static_cast<Index>(static_cast<long long>(count) * (part + 1) / threads);
+    body(begin, end);
   }
 }
 
