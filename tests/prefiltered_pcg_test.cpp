@@ -198,11 +198,11 @@ TEST_CASE("prefiltered PCG solves a system driven only by a moving constraint",
 
 TEST_CASE("the default solve leaves dv within 5% of an exact solve on a 32x32 hanging sheet",
           "[solver][prefiltered][scene]") {
-  largesteps::samples::SceneOptions options;  // defaults: 32x32, multigrid, EnergyError at 0.05
+  largesteps::samples::SceneOptions options;  // defaults: 32x32, multigrid, EnergyError at 0.03
   REQUIRE(options.resolution == 32);
   REQUIRE(options.cloth.solver.preconditioner == Preconditioner::Multigrid);
   REQUIRE(options.cloth.solver.stoppingRule == StoppingRule::EnergyError);
-  REQUIRE(options.cloth.solver.tolerance == 0.05);
+  REQUIRE(options.cloth.solver.tolerance == 0.03);
   largesteps::engine::Scene scene = largesteps::samples::buildHangingSheet(options);
   const Cloth& sheet = largesteps::testing::firstCloth(scene);
   const auto& integrator = dynamic_cast<const ImplicitEuler&>(sheet.integrator());

@@ -4,6 +4,7 @@ add_executable(largesteps
   main.cpp
   arguments.cpp
   bench_command.cpp
+  bench_measures.cpp
   run_command.cpp
   scene_options.cpp
 )

@@ -3,13 +3,21 @@
 namespace largesteps::tools {
 
 const char* const kSceneFlagsHelp =
-    "  --res N               particles along each side of the sheet (3..256; 128 costs about\n"
-    "                        0.5 s a frame with the block-Jacobi solver)\n"
+    "  --res N               particles along each side of the sheet (3..256; largesteps bench\n"
+    "                        reports what each size costs with each solver)\n"
     "  --frames N            frames to simulate\n"
     "  --fps F               frames per second (the frame is the largest step)\n"
     "  --integrator NAME     implicit (default) or explicit\n"
     "  --stiffness-scale S   multiply the stretch stiffness\n"
-    "  --tolerance T         relative tolerance of the filtered PCG\n"
+    "  --tolerance T         relative tolerance of the PCG's stopping rule; what it bounds\n"
+    "                        depends on the rule: the estimated error of dv in the mass norm\n"
+    "                        (error) or the preconditioned residual against the start's (residual)\n"
+    "  --preconditioner P    multigrid (default) or block-jacobi (the paper's filtered PCG)\n"
+    "  --stopping R          error (default: dv's estimated error) or residual (the classic rule)\n"
+    "  --paper-solver        the paper's solver: block-jacobi, residual rule, tolerance 0.01\n"
+    "                        (a later --preconditioner, --stopping or --tolerance overrides one)\n"
+    "  --threads N           threads of a step (0..256; 0, the default, takes every core); the\n"
+    "                        results are the same for any count\n"
     "  --warm-start          start each solve from the previous dv (off: from z)\n"
     "  --stretch-limit L     largest stretch change a step may make before it is retried\n"
     "  --max-halvings N      the smallest step is one frame / 2^N (default 10)\n"
@@ -33,6 +41,32 @@ bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
     options.stiffnessScale = arguments.number(flag, 1e-6, 1e9);
   } else if (flag == "--tolerance") {
     options.cloth.solver.tolerance = arguments.number(flag, 1e-14, 1.0);
+  } else if (flag == "--preconditioner") {
+    const std::string name = arguments.value(flag);
+    if (name == "multigrid") {
+      options.cloth.solver.preconditioner = cloth::Preconditioner::Multigrid;
+    } else if (name == "block-jacobi") {
+      options.cloth.solver.preconditioner = cloth::Preconditioner::BlockJacobi;
+    } else {
+      arguments.fail("--preconditioner expects block-jacobi or multigrid, got '" + name + "'");
+    }
+  } else if (flag == "--stopping") {
+    const std::string name = arguments.value(flag);
+    if (name == "error") {
+      options.cloth.solver.stoppingRule = cloth::StoppingRule::EnergyError;
+    } else if (name == "residual") {
+      options.cloth.solver.stoppingRule = cloth::StoppingRule::Residual;
+    } else {
+      arguments.fail("--stopping expects residual or error, got '" + name + "'");
+    }
+  } else if (flag == "--paper-solver") {
+    // Preconditioner, stopping rule and tolerance; warm start and the iteration guard stay.
+    const cloth::PcgSettings paper = cloth::PcgSettings::paper();
+    options.cloth.solver.preconditioner = paper.preconditioner;
+    options.cloth.solver.stoppingRule = paper.stoppingRule;
+    options.cloth.solver.tolerance = paper.tolerance;
+  } else if (flag == "--threads") {
+    options.cloth.threads = arguments.wholeNumber(flag, 0, 256);
   } else if (flag == "--warm-start") {
     options.cloth.solver.warmStart = true;
   } else if (flag == "--max-iterations") {

@@ -22,8 +22,9 @@ enum class StoppingRule {
   // energy norm of the system (Strakos and Tichy 2002; d = errorDelay), and on the free
   // subspace A = M + h D + h^2 K >= M, so the energy norm bounds the mass norm of the error.
   // The estimate is a lower bound that becomes tight when convergence is fast, and the iterate
-  // returned is d steps further on, so its error is smaller still: measured against exact
-  // solves it over-states the error 1.2-4x (README, "Solver tolerance"). The energy norm alone
+  // returned is d steps further on, so its error is usually smaller still; measured against
+  // exact solves the 2-norm error of dv came out between 0.4 and 1.1 times the estimate
+  // (README, "Solver tolerance"), so it is an estimate, not a guarantee. The energy norm alone
   // is not the measure: stiff stretch modes dominate it, and a 1% energy error left 17% error
   // in dv on a 128x128 sheet, all of it in smooth, soft modes.
   EnergyError,
@@ -32,10 +33,11 @@ enum class StoppingRule {
 struct PcgSettings {
   Preconditioner preconditioner = Preconditioner::Multigrid;
   StoppingRule stoppingRule = StoppingRule::EnergyError;
-  // Relative tolerance of the stopping rule. The default, 0.05 for the EnergyError rule, is set
-  // by measurement (README, "Solver tolerance"): on hanging sheets of 32x32 to 128x128 it left
-  // dv 1.9-3.6% from an exact solve; 0.1 left up to 8.6%, 0.03 took 15-40% longer.
-  double tolerance = 0.05;
+  // Relative tolerance of the stopping rule. The default, 0.03 for the EnergyError rule, is set
+  // by measurement (README, "Solver tolerance"): on hanging sheets of 64x64 and 128x128 it left
+  // dv at most 1.7% and 2.3% from an exact solve; 0.05 left up to 5.1% at 128x128 for 20%
+  // fewer iterations, 0.1 up to 7.9%.
+  double tolerance = 0.03;
   int errorDelay = 2;
   // A guard against a solve that will not converge, never a way to save time: reaching it is a
   // failed solve, and the step that asked for it is rejected and retried smaller.
