@@ -25,6 +25,8 @@ void printUsage(std::FILE* stream) {
                "                 [--strain-bound S (0.01)] [--eigen] [scene flags]\n"
                "      runs the paper's solver and multigrid on 1 thread and multigrid on N; sets\n"
                "      the solver and threads itself (--tolerance goes to the multigrid runs)\n"
+               "  largesteps tolerance [--res N]... (32 64 128) [--frames N (60)]\n"
+               "      error of dv against exact solves, and cost, across solver tolerances\n"
                "  largesteps help\n"
                "scene flags (run and bench):\n%s"
                "scenes:\n",
@@ -47,6 +49,7 @@ int main(int argc, char** argv) {
   try {
     if (command == "run") return largesteps::tools::runCommand(arguments);
     if (command == "bench") return largesteps::tools::benchCommand(arguments);
+    if (command == "tolerance") return largesteps::tools::toleranceCommand(arguments);
     if (command == "help" || command == "--help" || command == "-h") {
       printUsage(stdout);
       return 0;
