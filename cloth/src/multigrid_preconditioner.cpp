@@ -12,17 +12,20 @@ namespace {
 
 // Greedy colouring in row order: no two rows coupled by the pattern share a colour. Returns the
 // rows sorted by colour (stable) and the first position of each colour.
-std::vector<Index> colourOrder(const BlockSparsityPattern& pattern, std::vector<Index>& colourStart) {
+std::vector<Index> colourOrder(const BlockSparsityPattern& pattern,
+                               std::vector<Index>& colourStart) {
   std::vector<Index> colour(pattern.rows, -1);
   std::vector<Index> seenBy;  // seenBy[c] == i when a neighbour of row i has colour c
   Index colourCount = 0;
   for (Index i = 0; i < pattern.rows; ++i) {
     for (Index slot = pattern.rowStart[i]; slot < pattern.rowStart[i + 1]; ++slot) {
       const Index c = colour[pattern.columns[slot]];
-      if (c >= 0) seenBy[c] = i;
+      if (c >= 0)
+        seenBy[c] = i;
     }
     Index chosen = 0;
-    while (chosen < colourCount && seenBy[chosen] == i) ++chosen;
+    while (chosen < colourCount && seenBy[chosen] == i)
+      ++chosen;
     if (chosen == colourCount) {
       ++colourCount;
       seenBy.push_back(-1);
@@ -30,11 +33,14 @@ std::vector<Index> colourOrder(const BlockSparsityPattern& pattern, std::vector<
     colour[i] = chosen;
   }
   colourStart.assign(colourCount + 1, 0);
-  for (Index c : colour) ++colourStart[c + 1];
-  for (Index c = 0; c < colourCount; ++c) colourStart[c + 1] += colourStart[c];
+  for (Index c : colour)
+    ++colourStart[c + 1];
+  for (Index c = 0; c < colourCount; ++c)
+    colourStart[c + 1] += colourStart[c];
   std::vector<Index> order(pattern.rows);
   std::vector<Index> next(colourStart.begin(), colourStart.end() - 1);
-  for (Index i = 0; i < pattern.rows; ++i) order[next[colour[i]]++] = i;
+  for (Index i = 0; i < pattern.rows; ++i)
+    order[next[colour[i]]++] = i;
   return order;
 }
 
@@ -42,7 +48,8 @@ std::vector<Index> colourOrder(const BlockSparsityPattern& pattern, std::vector<
 BlockSparsityPattern renumber(const BlockSparsityPattern& pattern, const std::vector<Index>& order,
                               std::vector<Index>& positionOf, std::vector<Index>& sourceSlot) {
   positionOf.assign(pattern.rows, 0);
-  for (Index k = 0; k < pattern.rows; ++k) positionOf[order[k]] = k;
+  for (Index k = 0; k < pattern.rows; ++k)
+    positionOf[order[k]] = k;
   BlockSparsityPattern result;
   result.rows = pattern.rows;
   result.rowStart.assign(pattern.rows + 1, 0);
@@ -59,7 +66,8 @@ BlockSparsityPattern renumber(const BlockSparsityPattern& pattern, const std::ve
     }
     std::sort(row.begin(), row.end());
     for (const auto& [column, slot] : row) {
-      if (column == k) result.diagonalSlot[k] = static_cast<Index>(result.columns.size());
+      if (column == k)
+        result.diagonalSlot[k] = static_cast<Index>(result.columns.size());
       result.columns.push_back(column);
       sourceSlot.push_back(slot);
     }
@@ -70,9 +78,11 @@ BlockSparsityPattern renumber(const BlockSparsityPattern& pattern, const std::ve
 
 // Renames the aggregates by positionOf and rebuilds the member lists.
 void renameAggregates(Aggregation& aggregation, const std::vector<Index>& positionOf) {
-  for (Index& aggregate : aggregation.aggregateOf) aggregate = positionOf[aggregate];
+  for (Index& aggregate : aggregation.aggregateOf)
+    aggregate = positionOf[aggregate];
   aggregation.memberStart.assign(aggregation.coarseCount + 1, 0);
-  for (Index aggregate : aggregation.aggregateOf) ++aggregation.memberStart[aggregate + 1];
+  for (Index aggregate : aggregation.aggregateOf)
+    ++aggregation.memberStart[aggregate + 1];
   for (Index a = 0; a < aggregation.coarseCount; ++a) {
     aggregation.memberStart[a + 1] += aggregation.memberStart[a];
   }
@@ -147,7 +157,8 @@ void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> 
     }
     Aggregation aggregation = aggregateByMatching(natural);
     // Stop when matching no longer shrinks the level (a mesh of isolated particles, say).
-    if (4 * aggregation.coarseCount > 3 * level.rows) break;
+    if (4 * aggregation.coarseCount > 3 * level.rows)
+      break;
     BlockSparsityPattern coarseNatural = coarsePattern(natural, aggregation);
     std::vector<Index> coarseOrder = colourOrder(coarseNatural, colourStart);
     std::vector<Index> coarsePosition;
@@ -171,7 +182,8 @@ void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> 
         ++level.fineSlotStart[target[slot] + 1];
       }
     }
-    for (Index s = 0; s < coarseSlots; ++s) level.fineSlotStart[s + 1] += level.fineSlotStart[s];
+    for (Index s = 0; s < coarseSlots; ++s)
+      level.fineSlotStart[s + 1] += level.fineSlotStart[s];
     level.fineSlots.resize(stored->slotCount());
     std::vector<Index> next(level.fineSlotStart.begin(), level.fineSlotStart.end() - 1);
     for (Index slot = 0; slot < stored->slotCount(); ++slot) {
@@ -198,9 +210,11 @@ void MultigridPreconditioner::galerkin(const Level& fine, Level& coarse) {
       double sum[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
       for (Index k = fine.fineSlotStart[slot]; k < fine.fineSlotStart[slot + 1]; ++k) {
         const double* block = fineValues + 9 * fine.fineSlots[k];
-        for (int entry = 0; entry < 9; ++entry) sum[entry] += block[entry];
+        for (int entry = 0; entry < 9; ++entry)
+          sum[entry] += block[entry];
       }
-      for (int entry = 0; entry < 9; ++entry) coarseValues[9 * slot + entry] = sum[entry];
+      for (int entry = 0; entry < 9; ++entry)
+        coarseValues[9 * slot + entry] = sum[entry];
     }
   });
   for (const BlockSparseMatrix::ExtraBlock& extra : fine.matrix.extraBlocks()) {
@@ -228,7 +242,8 @@ bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const Part
         {positionOf_[extra.row], positionOf_[extra.column], extra.value});
   }
   prefilterInPlace(finest.matrix, filter, &positionOf_);
-  for (std::size_t l = 1; l < levels_.size(); ++l) galerkin(levels_[l - 1], levels_[l]);
+  for (std::size_t l = 1; l < levels_.size(); ++l)
+    galerkin(levels_[l - 1], levels_[l]);
 
   bool invertible = true;
   for (Level& level : levels_) {
@@ -237,20 +252,22 @@ bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const Part
     for (const BlockSparseMatrix::ExtraBlock& extra : a.extraBlocks()) {
       extraNorm_[extra.row] += extra.value.norm();
     }
-    const Index singular = static_cast<Index>(parallelSum(
-        threads_, level.rows, partials_, [&](Index begin, Index end) {
+    const Index singular = static_cast<Index>(
+        parallelSum(threads_, level.rows, partials_, [&](Index begin, Index end) {
           double count = 0.0;
           for (Index i = begin; i < end; ++i) {
             Matrix3 diagonal = a.diagonalBlock(i);
             diagonal.diagonal().array() += extraNorm_[i];
             const Matrix3 inverse = diagonal.inverse();
-            if (!inverse.allFinite()) count += 1.0;
-            Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
-                level.smootherInverse.data() + 9 * i) = inverse;
+            if (!inverse.allFinite())
+              count += 1.0;
+            Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(level.smootherInverse.data() +
+                                                                     9 * i) = inverse;
           }
           return count;
         }));
-    if (singular > 0) invertible = false;
+    if (singular > 0)
+      invertible = false;
   }
   // The coarsest level, dense: a few dozen rows, so its Cholesky factor costs microseconds.
   const BlockSparseMatrix& last = levels_.back().matrix;
@@ -273,14 +290,16 @@ void MultigridPreconditioner::sweep(Level& level, const Vector& rightHandSide, V
   const BlockSparseMatrix& a = level.matrix;
   const BlockSparsityPattern& pattern = a.pattern();
   const bool extras = !a.extraBlocks().empty() && !zeroStart;
-  if (extras) multiplyExtraBlocks(a, solution, level.extraProduct);
+  if (extras)
+    multiplyExtraBlocks(a, solution, level.extraProduct);
   const Index colours = static_cast<Index>(level.colourStart.size()) - 1;
   const double* values = a.values();
   const double* inverse = level.smootherInverse.data();
   const double* b = rightHandSide.data();
   const double* t = extras ? level.extraProduct.data() : nullptr;
   double* x = solution.data();
-  if (zeroStart) solution.setZero();
+  if (zeroStart)
+    solution.setZero();
   for (Index step = 0; step < colours; ++step) {
     const Index colour = forward ? step : colours - 1 - step;
     const Index first = level.colourStart[colour];
@@ -292,7 +311,8 @@ void MultigridPreconditioner::sweep(Level& level, const Vector& rightHandSide, V
         // x_i += D'^-1 (b_i - (E x_old)_i - sum_j A_ij x_j): in place, so the rows of the
         // colours already relaxed enter with their new values (Gauss-Seidel).
         double r[3] = {b[3 * i], b[3 * i + 1], b[3 * i + 2]};
-        if (!onlyRightHandSide) rowResidual(pattern, values, b, t, x, i, r);
+        if (!onlyRightHandSide)
+          rowResidual(pattern, values, b, t, x, i, r);
         const double* d = inverse + 9 * i;
         x[3 * i] += d[0] * r[0] + d[1] * r[1] + d[2] * r[2];
         x[3 * i + 1] += d[3] * r[0] + d[4] * r[1] + d[5] * r[2];
@@ -307,7 +327,8 @@ void MultigridPreconditioner::restrictResidual(Level& fine, const Vector& rightH
                                                Vector& coarseRightHandSide) {
   const BlockSparseMatrix& a = fine.matrix;
   const bool extras = !a.extraBlocks().empty();
-  if (extras) multiplyExtraBlocks(a, solution, fine.extraProduct);
+  if (extras)
+    multiplyExtraBlocks(a, solution, fine.extraProduct);
   const BlockSparsityPattern& pattern = a.pattern();
   const double* values = a.values();
   const double* b = rightHandSide.data();
@@ -318,25 +339,29 @@ void MultigridPreconditioner::restrictResidual(Level& fine, const Vector& rightH
   // members' residuals. Summing the members' rows on the spot instead reads the matrix out of
   // order, because an aggregate's members have different colours: measured 2x slower.
   parallelFor(threads_, fine.rows, [&](Index begin, Index end) {
-    for (Index i = begin; i < end; ++i) rowResidual(pattern, values, b, t, x, i, residual + 3 * i);
+    for (Index i = begin; i < end; ++i)
+      rowResidual(pattern, values, b, t, x, i, residual + 3 * i);
   });
   double* coarse = coarseRightHandSide.data();
   const Aggregation& aggregation = fine.aggregation;
-  parallelFor(threads_, aggregation.coarseCount, [&](Index begin, Index end) {
-    for (Index aggregate = begin; aggregate < end; ++aggregate) {
-      double sum[3] = {0.0, 0.0, 0.0};
-      for (Index m = aggregation.memberStart[aggregate];
-           m < aggregation.memberStart[aggregate + 1]; ++m) {
-        const double* r = residual + 3 * aggregation.members[m];
-        sum[0] += r[0];
-        sum[1] += r[1];
-        sum[2] += r[2];
-      }
-      coarse[3 * aggregate] = sum[0];
-      coarse[3 * aggregate + 1] = sum[1];
-      coarse[3 * aggregate + 2] = sum[2];
-    }
-  });
+  parallelFor(
+      threads_, aggregation.coarseCount,
+      [&](Index begin, Index end) {
+        for (Index aggregate = begin; aggregate < end; ++aggregate) {
+          double sum[3] = {0.0, 0.0, 0.0};
+          for (Index m = aggregation.memberStart[aggregate];
+               m < aggregation.memberStart[aggregate + 1]; ++m) {
+            const double* r = residual + 3 * aggregation.members[m];
+            sum[0] += r[0];
+            sum[1] += r[1];
+            sum[2] += r[2];
+          }
+          coarse[3 * aggregate] = sum[0];
+          coarse[3 * aggregate + 1] = sum[1];
+          coarse[3 * aggregate + 2] = sum[2];
+        }
+      },
+      kVectorParallelThreshold / 3);
 }
 
 void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, Vector& solution) {
@@ -363,11 +388,14 @@ void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, 
   }
   const double scale = settings_.coarseCorrectionScale;
   const Vector& correction = coarse.solution;
-  parallelFor(threads_, level.rows, [&](Index begin, Index end) {
-    for (Index i = begin; i < end; ++i) {
-      particle(solution, i) += scale * particle(correction, level.aggregation.aggregateOf[i]);
-    }
-  });
+  parallelFor(
+      threads_, level.rows,
+      [&](Index begin, Index end) {
+        for (Index i = begin; i < end; ++i) {
+          particle(solution, i) += scale * particle(correction, level.aggregation.aggregateOf[i]);
+        }
+      },
+      kVectorParallelThreshold / 3);
   for (int s = 0; s < settings_.smoothingSweeps; ++s) {
     sweep(level, rightHandSide, solution, false, false);
   }
@@ -376,13 +404,21 @@ void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, 
 void MultigridPreconditioner::apply(const Vector& in, Vector& out) {
   Level& finest = levels_.front();
   const Index rows = finest.rows;
-  parallelFor(threads_, rows, [&](Index begin, Index end) {
-    for (Index k = begin; k < end; ++k) particle(finest.rightHandSide, k) = particle(in, ordered_[k]);
-  });
+  parallelFor(
+      threads_, rows,
+      [&](Index begin, Index end) {
+        for (Index k = begin; k < end; ++k)
+          particle(finest.rightHandSide, k) = particle(in, ordered_[k]);
+      },
+      kVectorParallelThreshold / 3);
   cycle(0, finest.rightHandSide, finest.solution);
-  parallelFor(threads_, rows, [&](Index begin, Index end) {
-    for (Index k = begin; k < end; ++k) particle(out, ordered_[k]) = particle(finest.solution, k);
-  });
+  parallelFor(
+      threads_, rows,
+      [&](Index begin, Index end) {
+        for (Index k = begin; k < end; ++k)
+          particle(out, ordered_[k]) = particle(finest.solution, k);
+      },
+      kVectorParallelThreshold / 3);
 }
 
 double MultigridPreconditioner::bytesPerApplication() const {
@@ -400,8 +436,10 @@ double MultigridPreconditioner::bytesPerApplication() const {
       break;
     }
     bytes += visits * (2.0 * settings_.smoothingSweeps + 1.0) * matrixBytes;
-    if (l > 0) bytes += (visits - visits / settings_.coarseVisits) * matrixBytes;
-    if (l + 2 < levels_.size()) visits *= settings_.coarseVisits;
+    if (l > 0)
+      bytes += (visits - visits / settings_.coarseVisits) * matrixBytes;
+    if (l + 2 < levels_.size())
+      visits *= settings_.coarseVisits;
   }
   return bytes;
 }

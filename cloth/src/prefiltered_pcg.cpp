@@ -85,19 +85,22 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
       return finish(false);  // not positive definite, or NaN
     const double alpha = rho / curvature;
     // y += alpha p, r -= alpha q, and |y + z|_m^2, in one pass over particles.
-    const double massNormSquared = parallelSum(threads_, n, partials_, [&](Index b, Index e) {
-      double sum = 0.0;
-      for (Index i = b; i < e; ++i) {
-        double speedSquared = 0.0;
-        for (Index k = 3 * i; k < 3 * i + 3; ++k) {
-          y[k] += alpha * p[k];
-          r[k] -= alpha * q[k];
-          speedSquared += (y[k] + z[k]) * (y[k] + z[k]);
-        }
-        sum += (masses != nullptr ? (*masses)[i] : 1.0) * speedSquared;
-      }
-      return sum;
-    });
+    const double massNormSquared = parallelSum(
+        threads_, n, partials_,
+        [&](Index b, Index e) {
+          double sum = 0.0;
+          for (Index i = b; i < e; ++i) {
+            double speedSquared = 0.0;
+            for (Index k = 3 * i; k < 3 * i + 3; ++k) {
+              y[k] += alpha * p[k];
+              r[k] -= alpha * q[k];
+              speedSquared += (y[k] + z[k]) * (y[k] + z[k]);
+            }
+            sum += (masses != nullptr ? (*masses)[i] : 1.0) * speedSquared;
+          }
+          return sum;
+        },
+        kVectorParallelThreshold / 3);
     const bool errorMet = stopping.afterStep(alpha, rho, massNormSquared);
     ++result.iterations;
     if (errorMet)
@@ -105,28 +108,35 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
     precondition(filter, preconditioned_);
     const double previous = rho;
     const double* s = preconditioned_.data();
-    rho = parallelSum(threads_, size, partials_, [&](Index b, Index e) {
-      double dot = 0.0;
-      for (Index k = b; k < e; ++k)
-        dot += r[k] * s[k];
-      return dot;
-    });
+    rho = parallelSum(
+        threads_, size, partials_,
+        [&](Index b, Index e) {
+          double dot = 0.0;
+          for (Index k = b; k < e; ++k)
+            dot += r[k] * s[k];
+          return dot;
+        },
+        kVectorParallelThreshold);
     if (!std::isfinite(rho))
       return finish(false);
     if (stopping.residualMet(rho))
       return finish(true);
     const double beta = rho / previous;
-    parallelFor(threads_, size, [&](Index b, Index e) {
-      for (Index k = b; k < e; ++k)
-        p[k] = s[k] + beta * p[k];
-    });
+    parallelFor(
+        threads_, size,
+        [&](Index b, Index e) {
+          for (Index k = b; k < e; ++k)
+            p[k] = s[k] + beta * p[k];
+        },
+        kVectorParallelThreshold);
   }
   return finish(false);
 }
 
 double PrefilteredPcg::bytesPerIteration() const {
   const BlockSparsityPattern* built = multigrid_.builtFor();
-  if (built == nullptr) return 0.0;
+  if (built == nullptr)
+    return 0.0;
   const BlockSparsityPattern& pattern = *built;
   return 76.0 * pattern.slotCount() + 4.0 * pattern.rows + multigrid_.bytesPerApplication();
 }

@@ -40,7 +40,8 @@ int toleranceCommand(const std::vector<std::string>& list) {
       arguments.fail("unknown argument '" + flag + "'");
     }
   }
-  if (resolutions.empty()) resolutions = {32, 64, 128};
+  if (resolutions.empty())
+    resolutions = {32, 64, 128};
 
   std::vector<Candidate> candidates;
   for (double tolerance : {0.1, 0.05, 0.03, 0.01, 0.001}) {
@@ -58,8 +59,10 @@ int toleranceCommand(const std::vector<std::string>& list) {
     candidates.push_back({label, settings});
   }
 
-  std::printf("largesteps tolerance: hanging-sheet, %d frames at 30 fps; systems captured at 4 "
-              "frames of the run, each solved from dv = z on 1 thread\n", frames);
+  std::printf(
+      "largesteps tolerance: hanging-sheet, %d frames at 30 fps; systems captured at 4 "
+      "frames of the run, each solved from dv = z on 1 thread\n",
+      frames);
   std::printf("%5s  %-32s %9s %9s %9s\n", "res", "solver", "worst err", "cg/solve", "ms/solve");
   const int captureFrames[4] = {std::max(1, frames / 12), frames / 4, (2 * frames) / 3, frames};
   for (int resolution : resolutions) {
@@ -71,7 +74,8 @@ int toleranceCommand(const std::vector<std::string>& list) {
     const cloth::Cloth& sheet = scene.loop->components().front()->cloth();
     const auto& implicit = dynamic_cast<const cloth::ImplicitEuler&>(sheet.integrator());
     std::vector<SolveChecker> checkers;
-    for (const Candidate& candidate : candidates) checkers.emplace_back(candidate.settings, 1, false);
+    for (const Candidate& candidate : candidates)
+      checkers.emplace_back(candidate.settings, 1, false);
     std::vector<Tally> tallies(candidates.size());
     for (int frame = 1; frame <= frames; ++frame) {
       scene.loop->tick();
@@ -97,9 +101,10 @@ int toleranceCommand(const std::vector<std::string>& list) {
     }
     std::fflush(stdout);
   }
-  std::printf("(worst err: largest |dv - dv_exact| / |dv_exact| over the captured systems, against "
-              "a sparse Cholesky solve; ms/solve: wall clock of one solve, the multigrid update "
-              "included, the exact solve not)\n");
+  std::printf(
+      "(worst err: largest |dv - dv_exact| / |dv_exact| over the captured systems, against "
+      "a sparse Cholesky solve; ms/solve: wall clock of one solve, the multigrid update "
+      "included, the exact solve not)\n");
   return 0;
 }
 

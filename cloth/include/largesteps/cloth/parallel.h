@@ -19,9 +19,11 @@ int hardwareThreadCount();
 // `requested` if positive, else hardwareThreadCount(); never more than the machine has.
 int resolveThreadCount(int requested);
 
-// Iterations per chunk and the smallest loop worth a parallel region.
+// Iterations per chunk, and the smallest loops worth a parallel region: a region costs a few
+// microseconds, about 100 matrix rows (each some 100 multiply-adds) or 10,000 vector entries.
 inline constexpr Index kChunkSize = 256;
-inline constexpr Index kParallelThreshold = 1024;
+inline constexpr Index kParallelThreshold = 512;          // matrix rows, elements
+inline constexpr Index kVectorParallelThreshold = 32768;  // entries of a vector loop
 
 inline Index chunkCount(Index count) {
   return (count + kChunkSize - 1) / kChunkSize;
@@ -29,9 +31,9 @@ inline Index chunkCount(Index count) {
 
 // Calls body(begin, end) over [0, count) in chunks, on up to `threads` threads.
 template <class Body>
-void parallelFor(int threads, Index count, Body&& body) {
+void parallelFor(int threads, Index count, Body&& body, Index threshold = kParallelThreshold) {
   const Index chunks = chunkCount(count);
-  if (threads <= 1 || count < kParallelThreshold) {
+  if (threads <= 1 || count < threshold) {
     for (Index chunk = 0; chunk < chunks; ++chunk) {
       body(chunk * kChunkSize, std::min(count, (chunk + 1) * kChunkSize));
     }
@@ -64,13 +66,15 @@ void parallelRanges(int threads, Index count, Body&& body) {
 // Sums body(begin, end) -> double over the chunks of [0, count), in chunk order. `partials`
 // is scratch, resized only when a longer loop comes.
 template <class Body>
-double parallelSum(int threads, Index count, std::vector<double>& partials, Body&& body) {
+double parallelSum(int threads, Index count, std::vector<double>& partials, Body&& body,
+                   Index threshold = kParallelThreshold) {
   const Index chunks = chunkCount(count);
   if (static_cast<Index>(partials.size()) < chunks)
     partials.resize(chunks);
   double* partial = partials.data();
-  parallelFor(threads, count,
-              [&](Index begin, Index end) { partial[begin / kChunkSize] = body(begin, end); });
+  parallelFor(
+      threads, count,
+      [&](Index begin, Index end) { partial[begin / kChunkSize] = body(begin, end); }, threshold);
   double sum = 0.0;
   for (Index chunk = 0; chunk < chunks; ++chunk)
     sum += partial[chunk];
