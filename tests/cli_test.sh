@@ -40,6 +40,14 @@ expect_usage_error "--stopping expects residual or error, got 'energy'" run hang
 expect_usage_error "--preconditioner needs a value" run hanging-sheet --preconditioner
 expect_usage_error "--paper-solver is not a bench flag" bench --paper-solver
 expect_usage_error "--strain-bound expects a number" bench --strain-bound -1
+expect_usage_error "unknown argument '--threads'" tolerance --threads 2
+
+# The tolerance study prints one row per solver setting and resolution (5 multigrid, 2 paper).
+if ! "$program" tolerance --res 6 --frames 4 >"$work/tolerance" 2>"$work/err" ||
+   [ "$(grep -c '^    6  ' "$work/tolerance")" -ne 7 ]; then
+  echo "FAIL: largesteps tolerance --res 6 --frames 4: $(cat "$work/tolerance" "$work/err")"
+  failures=$((failures + 1))
+fi
 
 # An output that cannot be written is an error with its own status (3), not a silent success.
 expect_status() {  # status expected-text arguments...

@@ -9,9 +9,12 @@ using namespace largesteps;
 
 namespace {
 
-cloth::Vector runHangingSheet(int frames) {
+cloth::Vector runHangingSheet(int frames, int resolution = 16, int threads = 1,
+                              bool paperSolver = false) {
   samples::SceneOptions options;
-  options.resolution = 16;
+  options.resolution = resolution;
+  options.cloth.threads = threads;
+  if (paperSolver) options.cloth.solver = cloth::PcgSettings::paper();
   engine::Scene scene = samples::buildHangingSheet(options);
   testing::runFrames(scene, frames);
   return testing::firstCloth(scene).state().positions;
@@ -27,4 +30,18 @@ TEST_CASE("two runs of the same scene end in bit-identical states", "[determinis
   // And the run actually moved (a state that never changed would pass trivially).
   const cloth::Vector start = runHangingSheet(0);
   CHECK((first - start).norm() > 0.1);
+}
+
+// The thread count changes who computes what, never the result: every parallel loop writes
+// disjoint entries and every sum runs in a fixed order (cloth/include/largesteps/cloth/parallel.h).
+// 64x64 is large enough for the element loops, the assembly, the matrix products and the
+// finest multigrid sweeps to take their parallel paths.
+TEST_CASE("a scene run on one thread and on two ends in bit-identical states", "[determinism]") {
+  const bool paperSolver = GENERATE(false, true);
+  CAPTURE(paperSolver);
+  const cloth::Vector one = runHangingSheet(8, 64, 1, paperSolver);
+  const cloth::Vector two = runHangingSheet(8, 64, 2, paperSolver);
+  REQUIRE(one.size() == two.size());
+  CHECK(std::memcmp(one.data(), two.data(), sizeof(double) * one.size()) == 0);
+  CHECK((one - runHangingSheet(0, 64)).norm() > 0.01);
 }
