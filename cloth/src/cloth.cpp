@@ -30,7 +30,8 @@ FrameProfile Cloth::advance(double duration) {
   const StepInputs inputs{*asset_,          forces_,
                           masses_,          externalForce_,
                           constraints_,     positionCorrection_,
-                          settings_.solver, resolveThreadCount(settings_.threads)};
+                          settings_.solver,
+                          threadsForParticles(settings_.threads, asset_->particleCount())};
   return stepper_.advance(*integrator_, inputs, settings_.stepper, duration, constraints_, state_);
 }
 

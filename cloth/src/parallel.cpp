@@ -15,4 +15,8 @@ int resolveThreadCount(int requested) {
   return std::min(requested, available);
 }
 
+int threadsForParticles(int requested, Index particles) {
+  return std::max(1, std::min(resolveThreadCount(requested), static_cast<int>(particles / 2048)));
+}
+
 }  // namespace largesteps::cloth
