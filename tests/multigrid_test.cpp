@@ -20,6 +20,7 @@
 #include "solver_test_support.h"
 
 using namespace largesteps::cloth;
+using largesteps::testing::addContactSprings;
 using largesteps::testing::ConstrainedSystem;
 using largesteps::testing::makeConstrainedSystem;
 using largesteps::testing::randomUnitVector;
@@ -172,32 +173,6 @@ void checkSymmetricPositiveDefinite(const BlockSparseMatrix& matrix, const Parti
   CAPTURE(settings.coarseVisits, multigrid.levelCount(), asymmetry, smallest);
   CHECK(asymmetry < 1e-10);
   CHECK(smallest > 1e-12);  // clear of round-off, which is ~1e-16 of the largest
-}
-
-// Off-pattern symmetric springs k n n^T between the given pairs and `randomCount` random pairs
-// of particles that share no element, with k a multiple of A's largest diagonal entry.
-void addContactSprings(BlockSparseMatrix& matrix, double stiffnessFactor,
-                       std::vector<std::pair<Index, Index>> pairs, int randomCount,
-                       std::mt19937& generator) {
-  double largestDiagonal = 0.0;
-  for (Index i = 0; i < matrix.rows(); ++i) {
-    largestDiagonal = std::max(largestDiagonal, matrix.diagonalBlock(i).diagonal().maxCoeff());
-  }
-  std::uniform_int_distribution<Index> pick(0, matrix.rows() - 1);
-  for (const std::size_t total = pairs.size() + randomCount; pairs.size() < total;) {
-    const Index i = pick(generator), j = pick(generator);
-    if (matrix.pattern().findSlot(i, j) < 0)
-      pairs.emplace_back(i, j);
-  }
-  for (const auto& [i, j] : pairs) {
-    REQUIRE(matrix.pattern().findSlot(i, j) < 0);
-    const Vector3 normal = randomUnitVector(generator);
-    const Matrix3 spring = stiffnessFactor * largestDiagonal * normal * normal.transpose();
-    matrix.addExtraBlock(i, i, spring);  // lands in the diagonal slot
-    matrix.addExtraBlock(j, j, spring);
-    matrix.addExtraBlock(i, j, -spring);
-    matrix.addExtraBlock(j, i, -spring);
-  }
 }
 
 // The last system of a hanging sheet at this resolution after a few frames.

@@ -19,6 +19,7 @@
 #include "solver_test_support.h"
 
 using namespace largesteps::cloth;
+using largesteps::testing::addContactSprings;
 using largesteps::testing::ConstrainedSystem;
 using largesteps::testing::constraintViolation;
 using largesteps::testing::makeConstrainedSystem;
@@ -49,32 +50,6 @@ double massNorm(const Vector& vector, const std::vector<double>& masses) {
     sum += masses[i] * particle(vector, static_cast<Index>(i)).squaredNorm();
   }
   return std::sqrt(sum);
-}
-
-// Off-pattern symmetric springs k n n^T between the given pairs and `randomCount` random pairs
-// of particles that share no element, with k a multiple of A's largest diagonal entry.
-void addContactSprings(BlockSparseMatrix& matrix, double stiffnessFactor,
-                       std::vector<std::pair<Index, Index>> pairs, int randomCount,
-                       std::mt19937& generator) {
-  double largestDiagonal = 0.0;
-  for (Index i = 0; i < matrix.rows(); ++i) {
-    largestDiagonal = std::max(largestDiagonal, matrix.diagonalBlock(i).diagonal().maxCoeff());
-  }
-  std::uniform_int_distribution<Index> pick(0, matrix.rows() - 1);
-  for (const std::size_t total = pairs.size() + randomCount; pairs.size() < total;) {
-    const Index i = pick(generator), j = pick(generator);
-    if (matrix.pattern().findSlot(i, j) < 0)
-      pairs.emplace_back(i, j);
-  }
-  for (const auto& [i, j] : pairs) {
-    REQUIRE(matrix.pattern().findSlot(i, j) < 0);
-    const Vector3 normal = randomUnitVector(generator);
-    const Matrix3 spring = stiffnessFactor * largestDiagonal * normal * normal.transpose();
-    matrix.addExtraBlock(i, i, spring);  // lands in the diagonal slot
-    matrix.addExtraBlock(j, j, spring);
-    matrix.addExtraBlock(i, j, -spring);
-    matrix.addExtraBlock(j, i, -spring);
-  }
 }
 
 // The last system of a hanging sheet after some frames, with its filter and z in the fields

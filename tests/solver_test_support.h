@@ -99,4 +99,30 @@ inline double constraintViolation(const ConstrainedSystem& system,
   return worst;
 }
 
+// Off-pattern symmetric springs k n n^T between the given pairs and `randomCount` random pairs
+// of particles that share no element, with k a multiple of A's largest diagonal entry.
+inline void addContactSprings(cloth::BlockSparseMatrix& matrix, double stiffnessFactor,
+                       std::vector<std::pair<cloth::Index, cloth::Index>> pairs, int randomCount,
+                       std::mt19937& generator) {
+  double largestDiagonal = 0.0;
+  for (cloth::Index i = 0; i < matrix.rows(); ++i) {
+    largestDiagonal = std::max(largestDiagonal, matrix.diagonalBlock(i).diagonal().maxCoeff());
+  }
+  std::uniform_int_distribution<cloth::Index> pick(0, matrix.rows() - 1);
+  for (const std::size_t total = pairs.size() + randomCount; pairs.size() < total;) {
+    const cloth::Index i = pick(generator), j = pick(generator);
+    if (matrix.pattern().findSlot(i, j) < 0)
+      pairs.emplace_back(i, j);
+  }
+  for (const auto& [i, j] : pairs) {
+    REQUIRE(matrix.pattern().findSlot(i, j) < 0);
+    const cloth::Vector3 normal = randomUnitVector(generator);
+    const cloth::Matrix3 spring = stiffnessFactor * largestDiagonal * normal * normal.transpose();
+    matrix.addExtraBlock(i, i, spring);  // lands in the diagonal slot
+    matrix.addExtraBlock(j, j, spring);
+    matrix.addExtraBlock(i, j, -spring);
+    matrix.addExtraBlock(j, i, -spring);
+  }
+}
+
 }  // namespace largesteps::testing
