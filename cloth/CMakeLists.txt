@@ -6,6 +6,7 @@ add_library(largesteps_cloth
   src/block_sparse_matrix.cpp
   src/cloth.cpp
   src/cloth_asset.cpp
+  src/colour_order.cpp
   src/constraints.cpp
   src/filtered_pcg.cpp
   src/force_model.cpp
