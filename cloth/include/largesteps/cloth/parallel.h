@@ -27,7 +27,7 @@ int threadsForParticles(int requested, Index particles);
 // Iterations per chunk, and the smallest loops worth a parallel region: a region costs a few
 // microseconds, about 100 matrix rows (each some 100 multiply-adds) or 10,000 vector entries.
 inline constexpr Index kChunkSize = 256;
-inline constexpr Index kParallelThreshold = 512;          // matrix rows, elements
+inline constexpr Index kParallelThreshold = 128;    // matrix rows, elements
 inline constexpr Index kVectorParallelThreshold = 32768;  // entries of a vector loop
 
 inline Index chunkCount(Index count) {
