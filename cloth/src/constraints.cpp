@@ -28,7 +28,9 @@ void ParticleFilter::apply(Vector& vector) const {
 void buildFilter(const std::vector<ParticleConstraint>& constraints, const Vector& positions,
                  const Vector& velocities, double stepSize, ParticleFilter& filter,
                  Vector& targetVelocityChange) {
-  std::vector<std::size_t> order(constraints.size());
+  // Kept between calls, so that a step allocates nothing once the constraint count is stable.
+  thread_local std::vector<std::size_t> order;
+  order.resize(constraints.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return constraints[a].particle < constraints[b].particle;
