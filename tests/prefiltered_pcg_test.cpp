@@ -77,13 +77,14 @@ SceneSystem hangingSheetSystem(int resolution, int frames) {
 // Solves to 1e-10 by both rules; dv must match `direct` and hold the constraints exactly.
 void checkTightSolves(const BlockSparseMatrix& matrix, const Vector& rightHandSide,
                       const ConstrainedSystem& constraints, const Vector& direct,
-                      const std::vector<double>* masses = nullptr) {
+                      const std::vector<double>* masses = nullptr, int maxLevels = 10) {
   for (const StoppingRule rule : {StoppingRule::EnergyError, StoppingRule::Residual}) {
     PrefilteredPcg solver;
     Vector velocityChange = Vector::Zero(direct.size());
-    const PcgResult result =
-        solver.solve(matrix, rightHandSide, constraints.filter, constraints.target,
-                     tightSettings(rule), 1, velocityChange, masses);
+    PcgSettings settings = tightSettings(rule);
+    settings.multigrid.maxLevels = maxLevels;
+    const PcgResult result = solver.solve(matrix, rightHandSide, constraints.filter,
+                                          constraints.target, settings, 1, velocityChange, masses);
     const double error = (velocityChange - direct).norm() / direct.norm();
     const double violation = constraintViolation(constraints, velocityChange);
     CAPTURE(matrix.rows(), solver.multigrid().levelCount(), static_cast<int>(rule),
@@ -116,6 +117,12 @@ TEST_CASE("prefiltered PCG matches a direct solve and holds the constraints exac
     checkTightSolves(system.matrix, system.rightHandSide, system.constraints, direct,
                      &system.masses);
   }
+  // Capped at two levels, a 64x64 sheet's coarsest level (1024 rows) is too large to factor
+  // densely and is relaxed instead; the solve still converges to the exact answer.
+  const SceneSystem large = hangingSheetSystem(64, 3);
+  const Vector direct = directSolve(large.matrix, large.rightHandSide, large.constraints.filter,
+                                    large.constraints.target);
+  checkTightSolves(large.matrix, large.rightHandSide, large.constraints, direct, &large.masses, 2);
 }
 
 TEST_CASE("prefiltered PCG matches a direct solve with stiff contact-like blocks off the pattern",

@@ -114,7 +114,10 @@ void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> 
     position = std::move(coarsePosition);
     stored = coarse;
   }
-  const Index coarsestSize = 3 * levels_.back().rows;
+  // A dense factor only where it is small: when coarsening stopped early (a level cap, or a
+  // mesh that does not aggregate) the last level is relaxed instead of solved.
+  denseCoarsest_ = levels_.back().rows <= kDenseCoarsestRows;
+  const Index coarsestSize = denseCoarsest_ ? 3 * levels_.back().rows : 0;
   coarsest_.setZero(coarsestSize, coarsestSize);
   coarsestSolution_.setZero(coarsestSize);
 }
@@ -188,6 +191,7 @@ bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const Part
     if (singular > 0)
       invertible = false;
   }
+  if (!denseCoarsest_) return invertible;
   // The coarsest level, dense: a few dozen rows, so its Cholesky factor costs microseconds.
   const BlockSparseMatrix& last = levels_.back().matrix;
   const BlockSparsityPattern& lastPattern = last.pattern();
@@ -285,8 +289,14 @@ void MultigridPreconditioner::restrictResidual(Level& fine, const Vector& rightH
 
 void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, Vector& solution) {
   if (l + 1 == levels_.size()) {
-    coarsestSolution_ = coarsestFactor_.solve(rightHandSide);
-    solution = coarsestSolution_;
+    if (denseCoarsest_) {
+      coarsestSolution_ = coarsestFactor_.solve(rightHandSide);
+      solution = coarsestSolution_;
+    } else {
+      // A symmetric pair of sweeps keeps the cycle symmetric positive definite.
+      sweep(levels_[l], rightHandSide, solution, true, true);
+      sweep(levels_[l], rightHandSide, solution, false, false);
+    }
     return;
   }
   Level& level = levels_[l];
@@ -305,7 +315,7 @@ void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, 
       coarse.solution += coarse.correction;
     }
   }
-  const double scale = settings_.coarseCorrectionScale;
+  const double scale = std::clamp(settings_.coarseCorrectionScale, 0.0, 1.9);
   const Vector& correction = coarse.solution;
   parallelFor(
       threads_, level.rows,

@@ -17,7 +17,7 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
                                 const std::vector<double>* masses) {
   threads_ = std::max(1, threads);
   const Index n = matrix.rows();
-  if (multigrid_.builtFor() != &matrix.pattern()) {
+  if (multigrid_.builtFor() != &matrix.pattern() || multigrid_.levelsDiffer(settings.multigrid)) {
     multigrid_.build(matrix.sharedPattern(), settings.multigrid);
     rightHandSide_.setZero(3 * n);
     residual_.setZero(3 * n);
@@ -26,6 +26,8 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
     preconditioned_.setZero(3 * n);
     solution_.setZero(3 * n);
   }
+  multigrid_.setCycle(settings.multigrid);
+
   PcgResult result;
   // c = S (b - A z), from the unfiltered matrix.
   matrix.multiplyAndDot(targetVelocityChange, product_, threads_, partials_);
@@ -46,7 +48,8 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
     result.converged = std::isfinite(reference);
     return result;
   }
-  if (settings.warmStart) {
+  // A warm start needs the previous dv of this cloth; anything else starts cold.
+  if (settings.warmStart && velocityChange.size() == 3 * n) {
     solution_ = velocityChange;
     filter.apply(solution_);
     matrix.multiplyAndDot(solution_, product_, threads_, partials_);
@@ -119,7 +122,8 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
         kVectorParallelThreshold);
     if (!std::isfinite(rho))
       return finish(false);
-    if (stopping.residualMet(rho))
+    // rho = 0: the residual vanished, the iterate is exact.
+    if (stopping.residualMet(rho) || rho == 0.0)
       return finish(true);
     const double beta = rho / previous;
     parallelFor(

@@ -42,6 +42,8 @@ struct MultigridSettings {
   int smoothingSweeps = 1;  // Gauss-Seidel sweeps before and after each coarse correction
   // Multiplies each coarse correction: piecewise-constant transfer under-corrects smooth error
   // (Vanek et al. 1996 smooth it instead; Notay 2010 over-corrects plain aggregates).
+  // Kept below 2 (larger values are clamped to 1.9): with two visits the cycle stays positive
+  // definite only while the scaled coarse correction does not overshoot by a factor of 2.
   double coarseCorrectionScale = 1.5;
   // Cycles on each coarse level per visit: 1 is a V-cycle, 2 a W-cycle (each coarse level is
   // solved twice as well, so the deep levels lose less of what the two-level method gains).
@@ -51,8 +53,20 @@ struct MultigridSettings {
 class MultigridPreconditioner {
  public:
   // Builds the levels for matrices of this pattern.
-  void build(std::shared_ptr<const BlockSparsityPattern> pattern, const MultigridSettings& settings);
+  void build(std::shared_ptr<const BlockSparsityPattern> pattern,
+             const MultigridSettings& settings);
   const BlockSparsityPattern* builtFor() const { return builtFor_.get(); }
+  // True when `settings` asks for other levels than those built (coarsestRows, maxLevels);
+  // the cycle's own settings (sweeps, scale, visits) are taken by setCycle without a rebuild.
+  bool levelsDiffer(const MultigridSettings& settings) const {
+    return settings.coarsestRows != settings_.coarsestRows ||
+           settings.maxLevels != settings_.maxLevels;
+  }
+  void setCycle(const MultigridSettings& settings) {
+    settings_.smoothingSweeps = settings.smoothingSweeps;
+    settings_.coarseCorrectionScale = settings.coarseCorrectionScale;
+    settings_.coarseVisits = settings.coarseVisits;
+  }
 
   // Takes A (the caller's numbering) and the filter S, and sets the finest level to
   // S A S + I - S and every coarser one to its Galerkin product. False when a diagonal block or
@@ -73,8 +87,8 @@ class MultigridPreconditioner {
  private:
   struct Level {
     Index rows = 0;
-    BlockSparseMatrix matrix;           // in this level's colour order
-    std::vector<Index> colourStart;     // rows colourStart[c] .. colourStart[c+1]-1 have colour c
+    BlockSparseMatrix matrix;             // in this level's colour order
+    std::vector<Index> colourStart;       // rows colourStart[c] .. colourStart[c+1]-1 have colour c
     std::vector<double> smootherInverse;  // 9 per row
     // residual is the scratch of this level's own residual pass; revisitRightHandSide the
     // right-hand side of a second visit (it must not be `residual`, which that visit rewrites).
@@ -100,6 +114,9 @@ class MultigridPreconditioner {
   std::vector<Index> ordered_, positionOf_, sourceSlot_;
   std::vector<double> extraNorm_;
   std::vector<double> unusedPartials_, partials_;
+  // The largest coarsest level factored densely: 512 rows make a 1536x1536 factor (19 MB).
+  static constexpr Index kDenseCoarsestRows = 512;
+  bool denseCoarsest_ = true;
   Eigen::MatrixXd coarsest_;
   Eigen::LLT<Eigen::MatrixXd> coarsestFactor_;
   Eigen::VectorXd coarsestSolution_;

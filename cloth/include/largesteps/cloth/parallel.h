@@ -2,7 +2,8 @@
 // Loops over rows or elements spread across threads, with results that do not depend on the
 // thread count: every output entry is written by exactly one iteration, and every sum is taken
 // over fixed chunks (whose size depends only on the loop length) and then added up in chunk
-// order. So a run with 1 thread and a run with 2 give the same bits (tests/parallel_test.cpp).
+// order. So a run with 1 thread and a run with 2 give the same bits (tests/determinism_test.cpp,
+// multigrid_test.cpp, prefiltered_pcg_test.cpp).
 //
 // Small loops run on the calling thread: starting a parallel region costs a few microseconds,
 // more than a coarse multigrid level's whole sweep.

@@ -5,7 +5,7 @@
 // which is symmetric positive definite and holds the constraints exactly: every iterate stays
 // in the range of S (the preconditioner's output is filtered), so (I - S) dv = z to round-off,
 // as in the paper's modified PCG. Being an ordinary SPD system, it takes any SPD preconditioner;
-// this one uses the aggregation multigrid V-cycle (multigrid_preconditioner.h) built on it.
+// this one uses the aggregation multigrid W-cycle (multigrid_preconditioner.h) built on it.
 //
 // Every pass over rows runs on up to `threads` threads with the same result for any count
 // (parallel.h). All buffers are sized on the first solve for an asset; later solves allocate
@@ -30,7 +30,7 @@ class PrefilteredPcg {
 
   const MultigridPreconditioner& multigrid() const { return multigrid_; }
   // Bytes of matrix data one iteration streams: the product with the system matrix and one
-  // V-cycle (for the benchmark's bandwidth figure).
+  // W-cycle (for the benchmark's bandwidth figure).
   double bytesPerIteration() const;
   int threads() const { return threads_; }
 

@@ -9,7 +9,7 @@ namespace largesteps::cloth {
 
 enum class Preconditioner {
   BlockJacobi,  // the paper's: inverted 3x3 diagonal blocks, in its modified PCG
-  Multigrid,    // aggregation multigrid V-cycle on the prefiltered system
+  Multigrid,    // aggregation multigrid W-cycle on the prefiltered system
 };
 
 enum class StoppingRule {
@@ -34,9 +34,9 @@ struct PcgSettings {
   Preconditioner preconditioner = Preconditioner::Multigrid;
   StoppingRule stoppingRule = StoppingRule::EnergyError;
   // Relative tolerance of the stopping rule. The default, 0.03 for the EnergyError rule, is set
-  // by measurement (README, "Solver tolerance"): on hanging sheets of 64x64 and 128x128 it left
-  // dv at most 1.7% and 2.3% from an exact solve; 0.05 left up to 5.1% at 128x128 for 20%
-  // fewer iterations, 0.1 up to 7.9%.
+  // by measurement (`largesteps tolerance`, README "Solver tolerance"): on hanging sheets of
+  // 32x32, 64x64 and 128x128 it left dv at most 1.4%, 1.9% and 2.9% from an exact solve; 0.05
+  // left up to 6.0% at 128x128, 0.1 up to 7.6%.
   double tolerance = 0.03;
   int errorDelay = 2;
   // A guard against a solve that will not converge, never a way to save time: reaching it is a
