@@ -6,9 +6,9 @@
 
 namespace largesteps::cloth {
 
-void PrefilteredPcg::precondition(const ParticleFilter& filter, Vector& out) {
-  multigrid_.apply(residual_, out);
-  filter.apply(out);
+void PrefilteredPcg::precondition(Vector& out) {
+  multigrid_.applyInOrder(residual_, out);
+  storedFilter_.apply(out);
 }
 
 PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& rightHandSide,
@@ -19,28 +19,43 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
   const Index n = matrix.rows();
   if (multigrid_.builtFor() != &matrix.pattern() || multigrid_.levelsDiffer(settings.multigrid)) {
     multigrid_.build(matrix.sharedPattern(), settings.multigrid);
-    rightHandSide_.setZero(3 * n);
-    residual_.setZero(3 * n);
-    direction_.setZero(3 * n);
-    product_.setZero(3 * n);
-    preconditioned_.setZero(3 * n);
-    solution_.setZero(3 * n);
+    for (Vector* vector : {&rightHandSide_, &target_, &residual_, &direction_, &product_,
+                           &preconditioned_, &solution_}) {
+      vector->setZero(3 * n);
+    }
+    masses_.assign(n, 1.0);
   }
   multigrid_.setCycle(settings.multigrid);
 
   PcgResult result;
-  // c = S (b - A z), from the unfiltered matrix.
+  // c = S (b - A z), from the unfiltered matrix, in the caller's order (product_ is scratch).
   matrix.multiplyAndDot(targetVelocityChange, product_, threads_, partials_);
-  rightHandSide_ = rightHandSide - product_;
-  filter.apply(rightHandSide_);
+  residual_ = rightHandSide - product_;
+  filter.apply(residual_);
   if (!multigrid_.update(matrix, filter, threads_)) {
     velocityChange = targetVelocityChange;
     return result;  // a singular diagonal block or coarse level: not converged
   }
+  // The iteration runs in the multigrid's storage order, on its finest matrix S A S + I - S:
+  // one copy of the matrix serves the product and the cycle, and the cycle needs no
+  // renumbering of its input and output. c, z, the masses and S are renumbered once here.
+  const std::vector<Index>& order = multigrid_.order();
+  const BlockSparseMatrix& system = multigrid_.finestMatrix();
+  for (Index k = 0; k < n; ++k) {
+    particle(rightHandSide_, k) = particle(residual_, order[k]);
+    particle(target_, k) = particle(targetVelocityChange, order[k]);
+    masses_[k] = masses != nullptr ? (*masses)[order[k]] : 1.0;
+  }
+  storedFilter_.particles.clear();
+  storedFilter_.filters.clear();
+  for (std::size_t k = 0; k < filter.particles.size(); ++k) {
+    storedFilter_.particles.push_back(multigrid_.positionOf()[filter.particles[k]]);
+    storedFilter_.filters.push_back(filter.filters[k]);
+  }
 
   // The reference of the Residual rule: the cold start's preconditioned residual.
   residual_ = rightHandSide_;
-  precondition(filter, preconditioned_);
+  precondition(preconditioned_);
   const double reference = residual_.dot(preconditioned_);
   if (!(reference > 0.0)) {
     // Nothing drives the free directions: the exact answer is dv = z.
@@ -50,12 +65,13 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
   }
   // A warm start needs the previous dv of this cloth; anything else starts cold.
   if (settings.warmStart && velocityChange.size() == 3 * n) {
-    solution_ = velocityChange;
-    filter.apply(solution_);
-    matrix.multiplyAndDot(solution_, product_, threads_, partials_);
+    for (Index k = 0; k < n; ++k)
+      particle(solution_, k) = particle(velocityChange, order[k]);
+    storedFilter_.apply(solution_);
+    system.multiplyAndDot(solution_, product_, threads_, partials_);
     residual_ = rightHandSide_ - product_;
-    filter.apply(residual_);
-    precondition(filter, preconditioned_);
+    storedFilter_.apply(residual_);
+    precondition(preconditioned_);
   } else {
     solution_.setZero();
   }
@@ -67,9 +83,13 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
     result.converged = converged;
     result.relativeResidual = stopping.relativeResidual(rho);
     result.estimatedError = stopping.estimatedError();
-    velocityChange = solution_ + targetVelocityChange;
+    for (Index k = 0; k < n; ++k) {
+      particle(velocityChange, order[k]) = particle(solution_, k) + particle(target_, k);
+    }
     return result;
   };
+  if (velocityChange.size() != 3 * n)
+    velocityChange.resize(3 * n);
   if (stopping.residualMet(rho) || rho == 0.0)
     return finish(std::isfinite(rho));
 
@@ -77,13 +97,13 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
   double* r = residual_.data();
   double* p = direction_.data();
   double* q = product_.data();
-  const double* z = targetVelocityChange.data();
+  const double* z = target_.data();
+  const double* mass = masses_.data();
   const Index size = 3 * n;
   while (result.iterations < settings.maxIterations) {
-    // q = M p and p^T M p in one pass: p is in the range of S, so M p = S A p and
-    // p^T M p = p^T A p; the unfiltered A serves.
-    const double curvature = matrix.multiplyAndDot(direction_, product_, threads_, partials_);
-    filter.apply(product_);
+    // q = M p and p^T M p in one pass (p is in the range of S, so M p = S A p).
+    const double curvature = system.multiplyAndDot(direction_, product_, threads_, partials_);
+    storedFilter_.apply(product_);
     if (!(curvature > 0.0))
       return finish(false);  // not positive definite, or NaN
     const double alpha = rho / curvature;
@@ -99,7 +119,7 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
               r[k] -= alpha * q[k];
               speedSquared += (y[k] + z[k]) * (y[k] + z[k]);
             }
-            sum += (masses != nullptr ? (*masses)[i] : 1.0) * speedSquared;
+            sum += mass[i] * speedSquared;
           }
           return sum;
         },
@@ -108,7 +128,7 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
     ++result.iterations;
     if (errorMet)
       return finish(true);
-    precondition(filter, preconditioned_);
+    precondition(preconditioned_);
     const double previous = rho;
     const double* s = preconditioned_.data();
     rho = parallelSum(

@@ -75,6 +75,12 @@ class MultigridPreconditioner {
 
   // out = cycle(in), from a zero guess, in the caller's numbering. No aliasing.
   void apply(const Vector& in, Vector& out);
+  // The same in the finest level's storage order (row k is the caller's row order()[k]).
+  void applyInOrder(const Vector& in, Vector& out) { cycle(0, in, out); }
+  const std::vector<Index>& order() const { return ordered_; }
+  const std::vector<Index>& positionOf() const { return positionOf_; }
+  // S A S + I - S in storage order, as the last update left it.
+  const BlockSparseMatrix& finestMatrix() const { return levels_.front().matrix; }
 
   int levelCount() const { return static_cast<int>(levels_.size()); }
   Index levelRows(int level) const { return levels_[level].rows; }

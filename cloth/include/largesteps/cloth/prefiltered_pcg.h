@@ -35,10 +35,14 @@ class PrefilteredPcg {
   int threads() const { return threads_; }
 
  private:
-  void precondition(const ParticleFilter& filter, Vector& out);
+  void precondition(Vector& out);
 
   MultigridPreconditioner multigrid_;
-  Vector rightHandSide_, residual_, direction_, product_, preconditioned_, solution_;
+  // In the multigrid's storage order: c = S (b - A z), z, the masses and S.
+  Vector rightHandSide_, target_;
+  std::vector<double> masses_;
+  ParticleFilter storedFilter_;
+  Vector residual_, direction_, product_, preconditioned_, solution_;
   std::vector<double> partials_;
   int threads_ = 1;
 };
