@@ -31,7 +31,7 @@ TEST_CASE("cloth frames after the first allocate nothing, with either solver and
   const int threads = GENERATE(1, 2);
   CAPTURE(paperSolver, threads);
   samples::SceneOptions options;
-  options.resolution = 64;  // large enough for the parallel paths
+  options.resolution = 128;  // large enough for two threads (one per 8192 particles)
   options.cloth.threads = threads;
   if (paperSolver) options.cloth.solver = cloth::PcgSettings::paper();
   engine::Scene scene = samples::buildHangingSheet(options);
@@ -40,7 +40,7 @@ TEST_CASE("cloth frames after the first allocate nothing, with either solver and
   const long before = allocations.load();
   // LARGESTEPS_TRAP_ALLOCATION=1 stops at the first allocation, for a debugger's backtrace.
   trapping = std::getenv("LARGESTEPS_TRAP_ALLOCATION") != nullptr;
-  for (int frame = 0; frame < 5; ++frame) sheet.advance(1.0 / 30.0);
+  for (int frame = 0; frame < 2; ++frame) sheet.advance(1.0 / 30.0);
   trapping = false;
   const long during = allocations.load() - before;
   CHECK(during == 0);

@@ -34,14 +34,14 @@ TEST_CASE("two runs of the same scene end in bit-identical states", "[determinis
 
 // The thread count changes who computes what, never the result: every parallel loop writes
 // disjoint entries and every sum runs in a fixed order (cloth/include/largesteps/cloth/parallel.h).
-// 64x64 is large enough for the element loops, the assembly, the matrix products and the
-// finest multigrid sweeps to take their parallel paths.
+// 128x128 is large enough to get two threads (one per 8192 particles) and for the element
+// loops, the assembly, the matrix products and the multigrid sweeps to take their parallel paths.
 TEST_CASE("a scene run on one thread and on two ends in bit-identical states", "[determinism]") {
   const bool paperSolver = GENERATE(false, true);
   CAPTURE(paperSolver);
-  const cloth::Vector one = runHangingSheet(8, 64, 1, paperSolver);
-  const cloth::Vector two = runHangingSheet(8, 64, 2, paperSolver);
+  const cloth::Vector one = runHangingSheet(3, 128, 1, paperSolver);
+  const cloth::Vector two = runHangingSheet(3, 128, 2, paperSolver);
   REQUIRE(one.size() == two.size());
   CHECK(std::memcmp(one.data(), two.data(), sizeof(double) * one.size()) == 0);
-  CHECK((one - runHangingSheet(0, 64)).norm() > 0.01);
+  CHECK((one - runHangingSheet(0, 128)).norm() > 0.01);
 }

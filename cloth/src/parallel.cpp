@@ -16,7 +16,7 @@ int resolveThreadCount(int requested) {
 }
 
 int threadsForParticles(int requested, Index particles) {
-  return std::max(1, std::min(resolveThreadCount(requested), static_cast<int>(particles / 2048)));
+  return std::max(1, std::min(resolveThreadCount(requested), static_cast<int>(particles / 8192)));
 }
 
 }  // namespace largesteps::cloth

@@ -314,7 +314,7 @@ int benchCommand(const std::vector<std::string>& list) {
   std::printf(
       "\n(wall med, wall p95: wall-clock ms per frame, median and 95th percentile; cpu med: CPU "
       "ms of the stepping thread, which for the threaded run leaves out the other threads' work; "
-      "the threaded run uses at most one thread per 2048 particles, so below 64x64 it runs on "
+      "the threaded run uses at most one thread per 8192 particles, so up to 64x64 it runs on "
       "one; "
       "forces, assembly, solve: median wall ms per frame of each stage; steps/f: accepted steps "
       "per frame; cg/step: CG iterations per attempted step; dv err: worst |dv - dv_exact| / "

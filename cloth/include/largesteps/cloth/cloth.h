@@ -27,7 +27,7 @@ struct ClothSettings {
   StepperSettings stepper;
   Vector3 gravity = Vector3(0.0, -9.81, 0.0);  // m/s^2; +y is up
   // Threads a step may use; 0 takes every core. A game caps it to leave cores to itself.
-  // A small cloth uses fewer (one per 2048 particles, threadsForParticles in parallel.h).
+  // A small cloth uses fewer (one per 8192 particles, threadsForParticles in parallel.h).
   // Results are the same for any count.
   int threads = 0;
 };

@@ -21,8 +21,9 @@ int hardwareThreadCount();
 int resolveThreadCount(int requested);
 
 // Threads worth using on a cloth of `particles`: at most `requested` (resolved as above) and
-// one per 2048 particles. Measured: a 32x32 sheet (1024 particles) took 4.6 ms a frame on two
-// threads against 3.7 ms on one; a 64x64 one gained 1.13x and a 128x128 one 1.6x.
+// one per 8192 particles. Measured over eight bench runs: a 64x64 sheet (4096 particles) ran
+// 0.87-1.29x as fast on two threads as on one (1.05x on average), a 32x32 one 0.8-1.0x, and a
+// 128x128 one 1.29-1.60x.
 int threadsForParticles(int requested, Index particles);
 
 // Iterations per chunk, and the smallest loops worth a parallel region: a region costs a few
