@@ -42,10 +42,4 @@ void prefilterInPlace(BlockSparseMatrix& matrix, const ParticleFilter& filter,
   }
 }
 
-void prefilterMatrix(const BlockSparseMatrix& matrix, const ParticleFilter& filter,
-                     BlockSparseMatrix& filtered) {
-  filtered.copyFrom(matrix);
-  prefilterInPlace(filtered, filter);
-}
-
 }  // namespace largesteps::cloth

@@ -16,8 +16,4 @@ namespace largesteps::cloth {
 void prefilterInPlace(BlockSparseMatrix& matrix, const ParticleFilter& filter,
                       const std::vector<Index>* positionOf = nullptr);
 
-// filtered = S A S + I - S, a copy with the same pattern, extra blocks included.
-void prefilterMatrix(const BlockSparseMatrix& matrix, const ParticleFilter& filter,
-                     BlockSparseMatrix& filtered);
-
 }  // namespace largesteps::cloth
