@@ -59,14 +59,6 @@ void BlockSparseMatrix::addExtraBlock(Index row, Index column, const Matrix3& va
   }
 }
 
-void BlockSparseMatrix::copyFrom(const BlockSparseMatrix& other) {
-  pattern_ = other.pattern_;
-  values_.resize(other.values_.size());
-  std::copy(other.values_.begin(), other.values_.end(), values_.begin());
-  extraBlocks_.clear();
-  extraBlocks_.insert(extraBlocks_.end(), other.extraBlocks_.begin(), other.extraBlocks_.end());
-}
-
 namespace {
 
 // Rows [begin, end) of the pattern part of result = A vector; returns their share of

@@ -69,10 +69,6 @@ class BlockSparseMatrix {
   double* values() { return values_.data(); }
   const double* values() const { return values_.data(); }
 
-  // Takes the values and extra blocks of a matrix with the same pattern; no allocation once
-  // the extra-block list has reached its size.
-  void copyFrom(const BlockSparseMatrix& other);
-
   // result = this * vector. `result` must not alias `vector`.
   void multiply(const Vector& vector, Vector& result) const;
   // The same on up to `threads` threads, returning vector . result; `partials` is scratch for

@@ -32,7 +32,6 @@ class PrefilteredPcg {
   // Bytes of matrix data one iteration streams: the product with the system matrix and one
   // W-cycle (for the benchmark's bandwidth figure).
   double bytesPerIteration() const;
-  int threads() const { return threads_; }
 
  private:
   void precondition(Vector& out);
