@@ -1,4 +1,5 @@
-# The cloth solver: Eigen only. Collision back ends plug in from outside (later issues).
+# The cloth solver: Eigen only. Collision back ends plug in behind collider.h, each its own
+# library: bullet/ (obstacles) and fcl/ (the triangle hierarchy of cloth-cloth contact).
 add_library(largesteps_cloth
   src/adaptive_stepper.cpp
   src/aggregation.cpp
@@ -8,6 +9,9 @@ add_library(largesteps_cloth
   src/cloth_asset.cpp
   src/colour_order.cpp
   src/constraints.cpp
+  src/contact_response.cpp
+  src/contact_stage.cpp
+  src/continuous_collision.cpp
   src/filtered_pcg.cpp
   src/force_model.cpp
   src/implicit_euler.cpp
@@ -16,7 +20,9 @@ add_library(largesteps_cloth
   src/parallel.cpp
   src/prefilter.cpp
   src/prefiltered_pcg.cpp
+  src/proximity.cpp
   src/reference_solver.cpp
+  src/self_contact.cpp
   src/shear_energy.cpp
   src/solver_settings.cpp
   src/step_profile.cpp
@@ -33,3 +39,6 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 target_link_libraries(largesteps_cloth
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE largesteps_warnings largesteps_determinism)
+
+add_subdirectory(bullet)
+add_subdirectory(fcl)

@@ -42,3 +42,14 @@ if(TARGET largesteps)
   add_test(NAME command_line COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
            $<TARGET_FILE:largesteps>)
 endif()
+
+# Contact: the geometry and narrow phase (Eigen only), the back ends, the engine's world.
+largesteps_add_test(geometry_test geometry_test.cpp)
+largesteps_add_test(self_contact_test self_contact_test.cpp)
+largesteps_add_test(triangle_hierarchy_test triangle_hierarchy_test.cpp)
+target_link_libraries(triangle_hierarchy_test PRIVATE largesteps::cloth_fcl)
+largesteps_add_test(bullet_obstacles_test bullet_obstacles_test.cpp)
+target_link_libraries(bullet_obstacles_test PRIVATE largesteps::cloth_bullet)
+largesteps_add_scene_test(physics_world_test physics_world_test.cpp)
+largesteps_add_test(contact_stage_test contact_stage_test.cpp)
+largesteps_add_scene_test(contact_scenes_test contact_scenes_test.cpp)

@@ -49,13 +49,15 @@ void advanceAnchors(std::vector<ParticleConstraint>& constraints, double stepSiz
 FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& inputs,
                                       const StepperSettings& settings, double frameDuration,
                                       std::vector<ParticleConstraint>& constraints,
-                                      ClothState& state) {
+                                      ClothState& state, ContactStage* contacts,
+                                      const ContactSettings* contactSettings) {
   FrameProfile frame;
   {
     // Timed in this scope so that the times are in `frame` before it is returned.
     StageTimer frameTimer(frame.msTotal);
     CpuTimer frameCpuTimer(frame.cpuMsTotal);
-    coverFrame(integrator, inputs, settings, frameDuration, constraints, state, frame);
+    coverFrame(integrator, inputs, settings, frameDuration, constraints, state, contacts,
+               contactSettings, frame);
   }
   return frame;
 }
@@ -63,6 +65,7 @@ FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& 
 void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& inputs,
                                  const StepperSettings& settings, double frameDuration,
                                  std::vector<ParticleConstraint>& constraints, ClothState& state,
+                                 ContactStage* contacts, const ContactSettings* contactSettings,
                                  FrameProfile& frame) {
   const double maxStep =
       settings.maxStepSize > 0.0 ? std::min(settings.maxStepSize, frameDuration) : frameDuration;
@@ -73,6 +76,13 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     state.nextStepSize = maxStep;
 
   before_.measure(inputs.asset, state.positions);
+  // Contact detection at an accepted state is timed into the next attempt's collide stage.
+  double pendingCollideMs = 0.0;
+  if (contacts != nullptr) {
+    StageTimer timer(pendingCollideMs);
+    contacts->detect(inputs, *contactSettings, state);
+  }
+  int contactRound = 0;
   double remaining = frameDuration;
   while (remaining > 0.0) {
     double h = std::min(state.nextStepSize, remaining);
@@ -82,7 +92,19 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
 
     StepProfile step;
     step.stepSize = h;
-    integrator.step(inputs, state, h, candidate_, step);
+    step.msCollide = pendingCollideMs;
+    pendingCollideMs = 0.0;
+    if (contacts != nullptr) {
+      double inputsMs = 0.0;
+      StepInputs attempt = [&] {
+        StageTimer timer(inputsMs);
+        return contacts->inputsFor(inputs, *contactSettings, state, h);
+      }();
+      step.msCollide += inputsMs;
+      integrator.step(attempt, state, h, candidate_, step);
+    } else {
+      integrator.step(inputs, state, h, candidate_, step);
+    }
     const bool finite = allFinite(candidate_);
     if (finite) {
       after_.measure(inputs.asset, candidate_.positions);
@@ -102,11 +124,30 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     } else {
       step.verdict = StepVerdict::Accepted;
     }
+    if (contacts != nullptr && step.verdict == StepVerdict::Accepted) {
+      ContactStage::Outcome outcome = ContactStage::Outcome::Clear;
+      {
+        StageTimer timer(step.msCollide);
+        outcome = contacts->check(inputs, *contactSettings, state, candidate_, h, contactRound);
+      }
+      if (outcome == ContactStage::Outcome::NewContacts) {
+        // Same size again, now holding the particles that would have entered an obstacle.
+        step.verdict = StepVerdict::RejectedNewContacts;
+        frame.add(step);
+        ++contactRound;
+        continue;
+      }
+      if (outcome == ContactStage::Outcome::Crossing && settings.adaptive)
+        step.verdict = StepVerdict::RejectedCrossing;
+    }
 
     if (step.verdict != StepVerdict::Accepted && !atFloor && settings.adaptive) {
       frame.add(step);
       state.nextStepSize = std::max(h / 2.0, floor);
       state.goodStepsInARow = 0;
+      contactRound = 0;
+      if (contacts != nullptr)
+        contacts->discardAttempt();
       continue;
     }
     if (step.verdict == StepVerdict::RejectedNonFinite ||
@@ -122,7 +163,12 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     const bool passedChecks = step.verdict == StepVerdict::Accepted;
     if (!passedChecks)
       step.verdict = StepVerdict::AcceptedAtFloor;
+    if (contacts != nullptr) {
+      StageTimer timer(step.msCollide);
+      contacts->accept(inputs, *contactSettings, state, candidate_, h);
+    }
     frame.add(step);
+    contactRound = 0;
     const double goodSize = state.nextStepSize;
     std::swap(state, candidate_);
     state.nextStepSize = goodSize;
@@ -131,6 +177,10 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     std::swap(before_, after_);
     advanceAnchors(constraints, h);
     remaining -= h;
+    if (contacts != nullptr && remaining > 0.0) {
+      StageTimer timer(pendingCollideMs);
+      contacts->detect(inputs, *contactSettings, state);
+    }
     if (settings.adaptive && state.goodStepsInARow >= settings.growAfter &&
         state.nextStepSize < maxStep) {
       state.nextStepSize = std::min(2.0 * state.nextStepSize, maxStep);

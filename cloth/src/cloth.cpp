@@ -32,7 +32,21 @@ FrameProfile Cloth::advance(double duration) {
                           constraints_,     positionCorrection_,
                           settings_.solver,
                           threadsForParticles(settings_.threads, asset_->particleCount())};
-  return stepper_.advance(*integrator_, inputs, settings_.stepper, duration, constraints_, state_);
+  if (settings_.contact.selfContact && !contacts_.hasHierarchy()) {
+    throw std::logic_error("cloth: self-contact is on but no triangle hierarchy was set");
+  }
+  const bool withContact = contacts_.active(settings_.contact);
+  FrameProfile frame =
+      stepper_.advance(*integrator_, inputs, settings_.stepper, duration, constraints_, state_,
+                       withContact ? &contacts_ : nullptr, &settings_.contact);
+  if (withContact) {
+    const ContactCounts counts = contacts_.counts();
+    frame.contacts = counts.obstacleContacts;
+    frame.selfContacts = counts.springs;
+    frame.edgeContacts = counts.edgeSprings;
+    frame.penetrations = contacts_.penetrations(state_.positions, state_.time);
+  }
+  return frame;
 }
 
 void Cloth::pin(Index particleIndex) {

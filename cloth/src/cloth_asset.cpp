@@ -1,5 +1,6 @@
 #include "largesteps/cloth/cloth_asset.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -53,6 +54,7 @@ std::shared_ptr<const ClothAsset> ClothAsset::fromMesh(const TriangleMesh& mesh)
       const Index opposite = particles[(corner + 2) % 3];
       couplings.emplace_back(a, b);
       const auto key = std::minmax(a, b);
+      asset->edges_.push_back({key.first, key.second});
       const auto found = openEdges.find(key);
       if (found == openEdges.end()) {
         openEdges.emplace(key, OpenEdge{static_cast<Index>(t), opposite});
@@ -79,6 +81,9 @@ std::shared_ptr<const ClothAsset> ClothAsset::fromMesh(const TriangleMesh& mesh)
       openEdges.erase(found);
     }
   }
+
+  std::sort(asset->edges_.begin(), asset->edges_.end());
+  asset->edges_.erase(std::unique(asset->edges_.begin(), asset->edges_.end()), asset->edges_.end());
 
   asset->pattern_ = std::make_shared<const BlockSparsityPattern>(
       BlockSparsityPattern::fromPairs(asset->particleCount_, couplings));

@@ -31,6 +31,13 @@ void ImplicitEuler::step(const StepInputs& inputs, const ClothState& current, do
     // A = M + h D + h^2 K, b = h (f0 - K (h v0 + y))  (equation 15 with 18).
     assembleSystem(inputs.asset, elements_, coefficients, inputs.masses, inputs.externalForce,
                    &matrix_, rightHandSide_, inputs.threads);
+    if (const ContactTerms* terms = inputs.contacts) {
+      // Contact springs and friction, linearised the same way (contact_response.h).
+      addContactSprings(*terms->springs, *terms->settings, h, inputs.masses, current.velocities,
+                        inputs.positionCorrection, matrix_, rightHandSide_);
+      addFriction(*terms->contacts, *terms->friction, h, current.velocities, matrix_,
+                  rightHandSide_);
+    }
   }
   {
     StageTimer timer(profile.msSolve);
@@ -44,6 +51,13 @@ void ImplicitEuler::step(const StepInputs& inputs, const ClothState& current, do
     profile.cgIterations = result.iterations;
     profile.cgResidual = result.relativeResidual;
     profile.solveConverged = result.converged;
+    if (inputs.contacts != nullptr && inputs.contacts->constraintImpulse != nullptr) {
+      // What the constraints did: A dv - b, nonzero (beyond the tolerance) only along the
+      // constrained directions (the paper's section 5.3 reads contact release from it).
+      Vector& impulse = *inputs.contacts->constraintImpulse;
+      matrix_.multiply(candidate.lastVelocityChange, impulse);
+      impulse -= rightHandSide_;
+    }
   }
   {
     StageTimer timer(profile.msIntegrate);

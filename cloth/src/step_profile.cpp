@@ -9,6 +9,9 @@ void FrameProfile::add(const StepProfile& step) {
   msAssembly += step.msAssembly;
   msSolve += step.msSolve;
   msIntegrate += step.msIntegrate;
+  msCollide += step.msCollide;
+  if (step.verdict == StepVerdict::RejectedCrossing)
+    ++crossingRejections;
   cgIterations += step.cgIterations;
   cgResidualMax = std::max(cgResidualMax, step.cgResidual);
   switch (step.verdict) {

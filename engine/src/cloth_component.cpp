@@ -6,7 +6,10 @@ ClothComponent::ClothComponent(std::string name, std::unique_ptr<cloth::Cloth> c
                                double budgetMs)
     : name_(std::move(name)), cloth_(std::move(cloth)), budgetMs_(budgetMs) {}
 
-cloth::FrameProfile ClothComponent::tick(double framePeriod) {
+cloth::FrameProfile ClothComponent::tick(double framePeriod, const PhysicsWorld* world,
+                                         double time) {
+  if (world != nullptr)
+    attachments_.update(*cloth_, *world, time, framePeriod);
   const cloth::FrameProfile profile = cloth_->advance(framePeriod);
   lastFrameOverBudget_ = budgetMs_ > 0.0 && profile.cpuMsTotal > budgetMs_;
   if (lastFrameOverBudget_) ++framesOverBudget_;

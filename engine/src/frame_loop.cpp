@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "largesteps/engine/physics_world.h"
+
 namespace largesteps::engine {
 
 FrameLoop::FrameLoop(double framePeriod) : framePeriod_(framePeriod) {
@@ -15,13 +17,18 @@ ClothComponent& FrameLoop::add(std::unique_ptr<ClothComponent> component) {
 
 FrameRecord FrameLoop::tick() {
   FrameRecord record;
+  const double start = time();
+  if (world_ != nullptr)
+    world_->beginFrame(start, framePeriod_);
+  for (const auto& component : components_) {
+    const cloth::FrameProfile profile = component->tick(framePeriod_, world_, start);
+    record.components.push_back({component.get(), profile, component->lastFrameOverBudget()});
+  }
+  if (world_ != nullptr)
+    world_->endFrame(start, framePeriod_);
   ++frame_;
   record.frame = frame_;
   record.time = time();
-  for (const auto& component : components_) {
-    const cloth::FrameProfile profile = component->tick(framePeriod_);
-    record.components.push_back({component.get(), profile, component->lastFrameOverBudget()});
-  }
   return record;
 }
 

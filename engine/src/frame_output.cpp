@@ -9,7 +9,8 @@ StatsWriter::StatsWriter(const std::filesystem::path& path) : path_(path), file_
   if (!file_) throw std::runtime_error("cannot write " + path.string());
   file_ << "frame,time,steps,rejected,steps_at_floor,failed,cg_iterations,cg_residual_max,"
            "smallest_step,max_strain,over_budget,ms_step,ms_wall,ms_forces,ms_assembly,ms_solve,"
-           "ms_integrate\n";
+           "ms_integrate,ms_collide,contacts,self_contacts,edge_contacts,crossing_rejections,"
+           "penetrations\n";
 }
 
 void StatsWriter::write(const FrameRecord& record) {
@@ -18,11 +19,13 @@ void StatsWriter::write(const FrameRecord& record) {
   const cloth::FrameProfile& p = first.profile;
   char line[512];
   std::snprintf(line, sizeof line,
-                "%d,%.6f,%d,%d,%d,%d,%d,%.3e,%.6e,%.6e,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+                "%d,%.6f,%d,%d,%d,%d,%d,%.3e,%.6e,%.6e,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%d,%d,"
+                "%d,%d\n",
                 record.frame, record.time, p.steps, p.rejected, p.stepsAtFloor, p.failed ? 1 : 0,
                 p.cgIterations, p.cgResidualMax, p.smallestStep, p.maxStrain,
                 first.overBudget ? 1 : 0, p.cpuMsTotal, p.msTotal, p.msForces, p.msAssembly, p.msSolve,
-                p.msIntegrate);
+                p.msIntegrate, p.msCollide, p.contacts, p.selfContacts, p.edgeContacts,
+                p.crossingRejections, p.penetrations);
   file_ << line;
   file_.flush();  // a run stopped part-way still leaves every finished frame on disk
   if (!file_) throw std::runtime_error("cannot write " + path_.string());

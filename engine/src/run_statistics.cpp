@@ -21,7 +21,7 @@ RunStatistics RunRecorder::statistics() const {
   RunStatistics s;
   s.frames = static_cast<int>(frames_.size());
   s.framesOverBudget = framesOverBudget_;
-  std::vector<double> total, wall, forces, assembly, solve, integrate;
+  std::vector<double> total, wall, forces, assembly, solve, integrate, collide;
   for (const cloth::FrameProfile& f : frames_) {
     s.steps += f.steps;
     s.rejected += f.rejected;
@@ -32,6 +32,12 @@ RunStatistics RunRecorder::statistics() const {
     s.msAssemblyTotal += f.msAssembly;
     s.msSolveTotal += f.msSolve;
     s.msIntegrateTotal += f.msIntegrate;
+    s.msCollideTotal += f.msCollide;
+    s.maxContacts = std::max(s.maxContacts, f.contacts);
+    s.maxSelfContacts = std::max(s.maxSelfContacts, f.selfContacts);
+    s.crossingRejections += f.crossingRejections;
+    s.maxPenetrations = std::max(s.maxPenetrations, f.penetrations);
+    collide.push_back(f.msCollide);
     s.msTotal += f.cpuMsTotal;
     s.msWallTotal += f.msTotal;
     s.peakStrain = std::max(s.peakStrain, f.maxStrain);
@@ -52,6 +58,7 @@ RunStatistics RunRecorder::statistics() const {
   s.msAssemblyMedian = quantile(assembly, 0.5);
   s.msSolveMedian = quantile(solve, 0.5);
   s.msIntegrateMedian = quantile(integrate, 0.5);
+  s.msCollideMedian = quantile(collide, 0.5);
   return s;
 }
 

@@ -1,5 +1,7 @@
 #include "scenes/built_in_scenes.h"
 
+#include "scenes/contact_scenes.h"
+
 #include <memory>
 
 namespace largesteps::samples {
@@ -58,6 +60,16 @@ const std::vector<BuiltInScene>& builtInScenes() {
       {"hanging-sheet", "a 1 m sheet pinned at two corners swings down from horizontal",
        buildHangingSheet},
       {"free-fall", "the same sheet, unpinned, falling with no drag", buildFreeFall},
+      {"drape-sphere", "a sheet dropped onto a sphere", buildDrapeSphere},
+      {"drape-box", "a sheet dropped onto a cube (sharp edges)", buildDrapeBox},
+      {"drape-capsule", "a sheet dropped onto a lying capsule", buildDrapeCapsule},
+      {"fold", "a sheet pleated in three layers falls and folds onto itself (self-contact)",
+       buildFold},
+      {"two-sheets", "two sheets fall onto the ground and each other (self-contact)",
+       buildTwoSheets},
+      {"sweep", "a kinematic box crosses a hanging sheet at 5 m/s", buildSweep},
+      {"slope", "a small sheet on a tilted box (--slope degrees, --friction)", buildSlope},
+      {"hammock", "a dynamic box dropped into a sheet pinned at its corners", buildHammock},
   };
   return scenes;
 }

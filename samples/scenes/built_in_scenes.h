@@ -17,6 +17,11 @@ struct SceneOptions {
   double framesPerSecond = 0.0;  // 0: the scene's own rate
   int frames = 0;               // 0: the scene's own length
   double stiffnessScale = 1.0;  // multiplies the stretch stiffness (and so its damping)
+  // Contact scenes (contact_scenes.h).
+  int selfContact = -1;         // -1: the scene's choice, 0: off, 1: on
+  double slopeDegrees = 20.0;   // slope: the tilt of the box, degrees
+  double friction = -1.0;       // < 0: the scene's friction coefficient
+  bool coupled = true;          // hammock: whether the cloth pushes the dynamic box
   cloth::ClothSettings cloth;   // everything else about the cloth, defaults as documented
 };
 

@@ -72,9 +72,16 @@ void printSummary(const engine::Scene& scene, const cloth::Cloth& cloth,
               s.msMedian, s.msP95, s.msMax, s.msWallMedian);
   if (s.msWallTotal > 0.0) {
     const double wall = s.msWallTotal;
-    std::printf("  time share    forces %.0f%%, assembly %.0f%%, solve %.0f%%, integrate %.0f%%\n",
+    std::printf("  time share    forces %.0f%%, assembly %.0f%%, solve %.0f%%, integrate %.0f%%, "
+                "collide %.0f%%\n",
                 100.0 * s.msForcesTotal / wall, 100.0 * s.msAssemblyTotal / wall,
-                100.0 * s.msSolveTotal / wall, 100.0 * s.msIntegrateTotal / wall);
+                100.0 * s.msSolveTotal / wall, 100.0 * s.msIntegrateTotal / wall,
+                100.0 * s.msCollideTotal / wall);
+  }
+  if (scene.world != nullptr || cloth.settings().contact.selfContact) {
+    std::printf("  contact       up to %d particles on obstacles, %d cloth-cloth springs; %d steps "
+                "halved for a crossing; penetrations %d\n",
+                s.maxContacts, s.maxSelfContacts, s.crossingRejections, s.maxPenetrations);
   }
   std::printf("  strain        final %.4f, peak %.4f (largest | |w| - 1 |)\n", s.finalStrain,
               s.peakStrain);

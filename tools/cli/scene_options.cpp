@@ -22,7 +22,13 @@ const char* const kSceneFlagsHelp =
     "  --stretch-limit L     largest stretch change a step may make before it is retried\n"
     "  --max-halvings N      the smallest step is one frame / 2^N (default 10)\n"
     "  --fixed-steps         one step per frame, no retries (for comparisons)\n"
-    "  --max-iterations N    guard on the PCG (a solve reaching it is a failed step)\n";
+    "  --max-iterations N    guard on the PCG (a solve reaching it is a failed step)\n"
+    "  --self-contact on|off cloth-cloth contact (default: the scene's choice; on for fold and\n"
+    "                        two-sheets)\n"
+    "  --thickness T         cloth thickness for cloth-cloth contact, m (default 0.004)\n"
+    "  --friction MU         Coulomb friction of the scene's obstacles (default: the scene's)\n"
+    "  --slope DEGREES       the tilt of the slope scene's box (default 20)\n"
+    "  --uncoupled           the hammock's box is not pushed by the cloth\n";
 
 bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
                     samples::SceneOptions& options) {
@@ -75,6 +81,20 @@ bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
     options.cloth.stepper.maxHalvings = arguments.wholeNumber(flag, 0, 40);
   } else if (flag == "--fixed-steps") {
     options.cloth.stepper.adaptive = false;
+  } else if (flag == "--self-contact") {
+    const std::string value = arguments.value(flag);
+    if (value != "on" && value != "off") {
+      arguments.fail("--self-contact expects on or off, got '" + value + "'");
+    }
+    options.selfContact = value == "on" ? 1 : 0;
+  } else if (flag == "--thickness") {
+    options.cloth.contact.thickness = arguments.number(flag, 1e-5, 0.1);
+  } else if (flag == "--friction") {
+    options.friction = arguments.number(flag, 0.0, 10.0);
+  } else if (flag == "--slope") {
+    options.slopeDegrees = arguments.number(flag, 0.0, 89.0);
+  } else if (flag == "--uncoupled") {
+    options.coupled = false;
   } else if (flag == "--stretch-limit") {
     options.cloth.stepper.stretchChangeLimit = arguments.number(flag, 1e-6, 10.0);
   } else {

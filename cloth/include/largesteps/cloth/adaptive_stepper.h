@@ -13,9 +13,15 @@
 // in FrameProfile::stepsAtFloor, so a run shows it); a refused one at the floor is never
 // written: the frame stops there, the state stays at the last good step with its velocities
 // zeroed, and FrameProfile::failed is set.
+//
+// With a contact stage (contact_stage.h), every attempt gets its contact constraints, y and
+// springs from it; a candidate that moved particles into an obstacle is solved again at the
+// same size with them (up to ContactSettings::maxContactRounds times), and one that would let
+// a triangle cross another or a cloth edge pass through an obstacle is rejected and halved.
 
 #include <vector>
 
+#include "largesteps/cloth/contact_stage.h"
 #include "largesteps/cloth/integrator.h"
 
 namespace largesteps::cloth {
@@ -47,14 +53,18 @@ struct StretchMeasure {
 
 class AdaptiveStepper {
  public:
+  // `contacts` may be null (no contact); `contactSettings` must be given with it.
   FrameProfile advance(Integrator& integrator, const StepInputs& inputs,
                        const StepperSettings& settings, double frameDuration,
-                       std::vector<ParticleConstraint>& constraints, ClothState& state);
+                       std::vector<ParticleConstraint>& constraints, ClothState& state,
+                       ContactStage* contacts = nullptr,
+                       const ContactSettings* contactSettings = nullptr);
 
  private:
   void coverFrame(Integrator& integrator, const StepInputs& inputs, const StepperSettings& settings,
                   double frameDuration, std::vector<ParticleConstraint>& constraints,
-                  ClothState& state, FrameProfile& frame);
+                  ClothState& state, ContactStage* contacts,
+                  const ContactSettings* contactSettings, FrameProfile& frame);
 
   ClothState candidate_;
   StretchMeasure before_, after_;

@@ -6,6 +6,11 @@
 //   Cloth cloth(asset, ClothSettings{});
 //   cloth.pin(0);
 //   every frame: FrameProfile profile = cloth.advance(1.0 / 60.0);
+//
+// Contact plugs in from outside (collider.h): setObstacles with any ObstacleCollider (for
+// example largesteps::bullet::BulletObstacles over the game's own Bullet world), and for
+// cloth-cloth contact settings.contact.selfContact with a TriangleHierarchy (for example
+// largesteps::fcl_backend::FclTriangleHierarchy).
 
 #include <memory>
 #include <vector>
@@ -30,6 +35,7 @@ struct ClothSettings {
   // A small cloth uses fewer (one per 8192 particles, threadsForParticles in parallel.h).
   // Results are the same for any count.
   int threads = 0;
+  ContactSettings contact;
 };
 
 class Cloth {
@@ -43,6 +49,16 @@ class Cloth {
   void pin(Index particle);
   void addConstraint(const ParticleConstraint& constraint);
   std::vector<ParticleConstraint>& constraints() { return constraints_; }
+
+  // Obstacles the cloth collides with, borrowed (null: none). The owner of the obstacles
+  // moves them frame by frame (ObstacleCollider's frame protocol) around advance().
+  void setObstacles(ObstacleCollider* obstacles) { contacts_.setObstacles(obstacles); }
+  // The hierarchy cloth-cloth contact uses; contact.selfContact switches it on and off.
+  void setTriangleHierarchy(std::unique_ptr<TriangleHierarchy> hierarchy) {
+    contacts_.setHierarchy(std::move(hierarchy));
+  }
+  bool hasTriangleHierarchy() const { return contacts_.hasHierarchy(); }
+  ContactSettings& contactSettings() { return settings_.contact; }
 
   const ClothAsset& asset() const { return *asset_; }
   const ClothSettings& settings() const { return settings_; }
@@ -64,6 +80,7 @@ class Cloth {
   ClothState state_;
   std::unique_ptr<Integrator> integrator_;
   AdaptiveStepper stepper_;
+  ContactStage contacts_;
 };
 
 }  // namespace largesteps::cloth

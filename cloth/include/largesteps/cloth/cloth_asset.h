@@ -61,6 +61,9 @@ class ClothAsset {
   // Rest (u, v) of each triangle corner, m (as given in the mesh).
   const std::vector<std::array<Vector2, 3>>& restCoordinates() const { return restCoordinates_; }
   const std::vector<BendConstants>& bends() const { return bends_; }
+  // Every mesh edge once, as (smaller, larger) particle index, sorted: the segments the
+  // collision back ends test against obstacles and against each other.
+  const std::vector<std::array<Index, 2>>& edges() const { return edges_; }
   // Lumped rest area per particle: a third of the rest area of each adjacent triangle (m^2).
   // Mass is density times this (the paper's section 2.1).
   const std::vector<double>& lumpedAreas() const { return lumpedAreas_; }
@@ -73,6 +76,7 @@ class ClothAsset {
   std::vector<TriangleConstants> triangles_;
   std::vector<std::array<Vector2, 3>> restCoordinates_;
   std::vector<BendConstants> bends_;
+  std::vector<std::array<Index, 2>> edges_;
   std::vector<double> lumpedAreas_;
   std::shared_ptr<const BlockSparsityPattern> pattern_;
 };

@@ -10,6 +10,7 @@
 #include "largesteps/cloth/cloth_asset.h"
 #include "largesteps/cloth/cloth_state.h"
 #include "largesteps/cloth/constraints.h"
+#include "largesteps/cloth/contact_response.h"
 #include "largesteps/cloth/force_model.h"
 #include "largesteps/cloth/solver_settings.h"
 #include "largesteps/cloth/step_profile.h"
@@ -26,6 +27,9 @@ struct StepInputs {
   const Vector& positionCorrection;  // y (m, 3n), zero unless a collision sets it
   const PcgSettings& solver;
   int threads = 1;  // for the element loops, the assembly and the solve (parallel.h)
+  // Contact springs and friction to add to A and b, and where to write the constraint
+  // impulses; null without contact (an integrator without a linear system ignores the terms).
+  ContactTerms* contacts = nullptr;
 };
 
 class Integrator {

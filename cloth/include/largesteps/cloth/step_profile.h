@@ -12,6 +12,8 @@ enum class StepVerdict {
   RejectedNonFinite,      // the candidate state has a NaN or infinity
   RejectedOverstretched,  // a triangle's | |w| - 1 | exceeds StepperSettings::strainLimit
   RejectedSolveFailed,    // the linear solve did not converge
+  RejectedNewContacts,    // particles moved into an obstacle: solved again, same size, with them
+  RejectedCrossing,       // a triangle crossed another or a cloth edge went through an obstacle
 };
 
 struct StepProfile {
@@ -20,6 +22,7 @@ struct StepProfile {
   double msAssembly = 0.0;   // A and b
   double msSolve = 0.0;      // filtered PCG
   double msIntegrate = 0.0;  // the new state (the stepper's checks are not in any stage)
+  double msCollide = 0.0;    // contact detection, the contact terms and the crossing checks
   int cgIterations = 0;
   double cgResidual = 0.0;  // relative, at the end of the solve
   bool solveConverged = true;
@@ -34,7 +37,11 @@ struct FrameProfile {
   bool failed = false;   // a step at the floor was refused; the frame stopped there
   int cgIterations = 0;  // over all attempted steps
   double cgResidualMax = 0.0;
-  double msForces = 0.0, msAssembly = 0.0, msSolve = 0.0, msIntegrate = 0.0;
+  double msForces = 0.0, msAssembly = 0.0, msSolve = 0.0, msIntegrate = 0.0, msCollide = 0.0;
+  int crossingRejections = 0;  // steps halved because something would have passed through
+  // Contact at the end of the frame (contact.h): particles held by obstacles, cloth-cloth
+  // springs, obstacle-edge springs, and particles inside an obstacle's shape (must be 0).
+  int contacts = 0, selfContacts = 0, edgeContacts = 0, penetrations = 0;
   double msTotal = 0.0;       // wall-clock ms of the whole frame of this cloth
   double cpuMsTotal = 0.0;    // CPU ms of the calling thread over the frame
   double smallestStep = 0.0;  // s

@@ -1,11 +1,13 @@
 #pragma once
-// A cloth in the engine's frame loop: a named cloth::Cloth plus its per-frame CPU budget (ms of
-// CPU time on the thread that advances it; a frame over it is counted, nothing more yet).
+// A cloth in the engine's frame loop: a named cloth::Cloth, the pins that attach it to rigid
+// bodies, and its per-frame CPU budget (ms of CPU time on the thread that advances it; a frame
+// over it is counted, nothing more yet).
 
 #include <memory>
 #include <string>
 
 #include "largesteps/cloth/cloth.h"
+#include "largesteps/engine/body_attachments.h"
 
 namespace largesteps::engine {
 
@@ -13,8 +15,12 @@ class ClothComponent {
  public:
   ClothComponent(std::string name, std::unique_ptr<cloth::Cloth> cloth, double budgetMs = 0.0);
 
-  // Advances the cloth by exactly one frame and records the frame against the budget.
-  cloth::FrameProfile tick(double framePeriod);
+  // Advances the cloth by exactly one frame and records the frame against the budget. With a
+  // world, the attached pins first follow their bodies over the frame [time, time + period].
+  cloth::FrameProfile tick(double framePeriod, const PhysicsWorld* world = nullptr,
+                           double time = 0.0);
+
+  BodyAttachments& attachments() { return attachments_; }
 
   const std::string& name() const { return name_; }
   cloth::Cloth& cloth() { return *cloth_; }
@@ -27,6 +33,7 @@ class ClothComponent {
  private:
   std::string name_;
   std::unique_ptr<cloth::Cloth> cloth_;
+  BodyAttachments attachments_;
   double budgetMs_ = 0.0;
   bool lastFrameOverBudget_ = false;
   int framesOverBudget_ = 0;

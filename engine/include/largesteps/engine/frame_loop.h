@@ -2,6 +2,10 @@
 // The fixed-period frame loop: every tick advances simulated time by one frame period, and each
 // cloth component advances exactly one frame and reports its profile. Keeping within a budget is
 // the component's business (a later issue); the loop only records it.
+//
+// With a physics world, a frame is: the world moves its kinematic bodies to the frame's chord
+// (beginFrame), every cloth advances against the bodies moving along it, then the cloth's
+// impulses go to the dynamic bodies and the world steps (endFrame).
 
 #include <memory>
 #include <vector>
@@ -9,6 +13,8 @@
 #include "largesteps/engine/cloth_component.h"
 
 namespace largesteps::engine {
+
+class PhysicsWorld;
 
 struct ComponentFrame {
   const ClothComponent* component;
@@ -29,6 +35,9 @@ class FrameLoop {
   explicit FrameLoop(double framePeriod = kDefaultFramePeriod);
 
   ClothComponent& add(std::unique_ptr<ClothComponent> component);
+  // The world the cloths collide with, borrowed (null: none).
+  void setWorld(PhysicsWorld* world) { world_ = world; }
+  PhysicsWorld* world() const { return world_; }
   FrameRecord tick();
 
   double framePeriod() const { return framePeriod_; }
@@ -39,6 +48,7 @@ class FrameLoop {
  private:
   double framePeriod_;
   int frame_ = 0;
+  PhysicsWorld* world_ = nullptr;
   std::vector<std::unique_ptr<ClothComponent>> components_;
 };
 

@@ -16,10 +16,13 @@ struct RunStatistics {
   double msMedian = 0.0, msP95 = 0.0, msMax = 0.0, msMean = 0.0;
   double msWallMedian = 0.0, msWallTotal = 0.0;  // the same frames, wall-clock
   double msForcesMedian = 0.0, msAssemblyMedian = 0.0, msSolveMedian = 0.0,
-         msIntegrateMedian = 0.0;
+         msIntegrateMedian = 0.0, msCollideMedian = 0.0;
   // Stage times are wall-clock; msTotal is CPU.
   double msForcesTotal = 0.0, msAssemblyTotal = 0.0, msSolveTotal = 0.0, msIntegrateTotal = 0.0,
-         msTotal = 0.0;
+         msCollideTotal = 0.0, msTotal = 0.0;
+  // Contact: the most particles held by obstacles and cloth-cloth springs at a frame end, the
+  // steps halved for a crossing, and the worst count of particles inside an obstacle.
+  int maxContacts = 0, maxSelfContacts = 0, crossingRejections = 0, maxPenetrations = 0;
   double peakStrain = 0.0, finalStrain = 0.0;
 
   double stepsPerFrame() const { return frames > 0 ? double(steps) / frames : 0.0; }

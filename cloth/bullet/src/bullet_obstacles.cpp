@@ -1,0 +1,314 @@
+#include "largesteps/cloth_bullet/bullet_obstacles.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "obstacles_impl.h"
+
+namespace largesteps::bullet {
+
+BulletObstacles::BulletObstacles(btCollisionWorld& world) : impl_(std::make_unique<Impl>(world)) {}
+
+BulletObstacles::~BulletObstacles() = default;
+
+int BulletObstacles::add(btCollisionObject* object, const ObstacleProperties& properties) {
+  if (object == nullptr) {
+    throw std::invalid_argument("an obstacle needs a collision object");
+  }
+  if (!(std::isfinite(properties.thickness) && properties.thickness > 0.0)) {
+    throw std::invalid_argument("an obstacle's thickness must be a positive finite number of " +
+                                std::string("metres, got ") + std::to_string(properties.thickness));
+  }
+  if (impl_->indexOf.count(object) != 0) {
+    throw std::invalid_argument("this collision object is already an obstacle");
+  }
+  Impl::Obstacle obstacle;
+  obstacle.object = object;
+  obstacle.body = btRigidBody::upcast(object);
+  obstacle.properties = properties;
+  impl_->record(obstacle);
+  const int index = static_cast<int>(impl_->obstacles.size());
+  impl_->obstacles.push_back(std::move(obstacle));
+  impl_->indexOf.emplace(object, index);
+  impl_->largestThickness = std::max(impl_->largestThickness, properties.thickness);
+  return index;
+}
+
+int BulletObstacles::obstacleCount() const {
+  return static_cast<int>(impl_->obstacles.size());
+}
+
+btCollisionObject* BulletObstacles::object(int obstacle) const {
+  return impl_->checked(obstacle).object;
+}
+
+void BulletObstacles::beginFrame(double time) {
+  impl_->frameTime = time;
+  for (auto& obstacle : impl_->obstacles) {
+    impl_->record(obstacle);
+  }
+}
+
+void BulletObstacles::applyImpulses() {
+  for (auto& obstacle : impl_->obstacles) {
+    const bool gathered =
+        obstacle.linearImpulse.squaredNorm() > 0.0 || obstacle.angularImpulse.squaredNorm() > 0.0;
+    if (gathered && obstacle.properties.coupled && obstacle.body != nullptr &&
+        obstacle.body->getInvMass() > 0.0f) {
+      obstacle.body->applyCentralImpulse(detail::toBullet(obstacle.linearImpulse));
+      obstacle.body->applyTorqueImpulse(detail::toBullet(obstacle.angularImpulse));
+      obstacle.body->activate(true);
+    }
+    obstacle.linearImpulse = Vector3::Zero();
+    obstacle.angularImpulse = Vector3::Zero();
+  }
+}
+
+cloth::Vector3 BulletObstacles::gatheredImpulse(int obstacle) const {
+  return impl_->checked(obstacle).linearImpulse;
+}
+
+btTransform BulletObstacles::transformAt(int obstacle, double time) const {
+  return detail::toBullet(impl_->poseAt(impl_->checked(obstacle), time));
+}
+
+bool BulletObstacles::closestPoint(int obstacle, const cloth::Vector3& point, double time,
+                                   cloth::ObstacleContact& contact) const {
+  impl_->checked(obstacle);
+  Impl::Placed placed;
+  impl_->place(obstacle, time, placed);
+  SurfacePoint surface;
+  if (!Impl::nearest(placed, point, infinity, surface)) {
+    return false;
+  }
+  const Index particle = contact.particle;
+  contact = impl_->contact(placed, particle, surface);
+  return true;
+}
+
+void BulletObstacles::findContacts(const cloth::ClothAsset& asset, const cloth::Vector& positions,
+                                   double time, double detectionFactor,
+                                   std::vector<cloth::ObstacleContact>& contacts,
+                                   std::vector<cloth::ContactSpring>& edgeSprings) {
+  Impl& m = *impl_;
+  if (m.obstacles.empty()) {
+    return;
+  }
+  detail::ParticleTree& tree = m.treeFor(&asset, positions);
+  const btDbvtVolume cloth = tree.bounds();
+  // An edge whose middle is near an obstacle may have both ends farther than the detection
+  // distance: edges are looked for among particles within detection + the longest edge.
+  double longestEdge = 0.0;  // m
+  for (const auto& edge : tree.edges()) {
+    longestEdge = std::max(
+        longestEdge, (particlePosition(positions, edge[0]) - particlePosition(positions, edge[1]))
+                         .squaredNorm());
+  }
+  longestEdge = std::sqrt(longestEdge);
+  m.nearCloth(cloth, detectionFactor * m.largestThickness + longestEdge);
+  const std::size_t firstSpring = edgeSprings.size();
+  Impl::Placed& placed = m.placedA;
+  for (const int index : m.nearObstacles) {
+    m.place(index, time, placed);
+    if (placed.partPoses.empty()) {
+      continue;
+    }
+    const double detection = detectionFactor * placed.obstacle->properties.thickness;  // m
+    const bool edgesToo = placed.obstacle->hasSegmentParts;
+    const btDbvtVolume area = m.box(placed, detection + (edgesToo ? longestEdge : 0.0), cloth);
+    if (!Intersect(area, cloth)) {
+      continue;
+    }
+    m.nearParticles.clear();
+    tree.query(area, m.nearParticles);
+    m.nextStamp();
+    for (const Index particle : m.nearParticles) {
+      const SurfacePoint& surface = m.particleNearest(placed, positions, particle, detection);
+      const auto i = static_cast<std::size_t>(particle);
+      if (surface.distance < detection && surface.distance < m.bestDistance[i]) {
+        m.bestDistance[i] = surface.distance;
+        m.bestContact[i] = m.contact(placed, particle, surface);
+      }
+    }
+    if (!edgesToo) {
+      continue;
+    }
+    const auto& edges = tree.edges();
+    for (const Index particle : m.nearParticles) {
+      for (const Index* e = tree.edgesBegin(particle); e != tree.edgesEnd(particle); ++e) {
+        const auto edge = static_cast<std::size_t>(*e);
+        if (m.edgeStamp[edge] == m.stamp) {
+          continue;
+        }
+        m.edgeStamp[edge] = m.stamp;
+        m.edgeSpring(placed, positions, edges[edge][0], edges[edge][1], detection, edgeSprings);
+      }
+    }
+  }
+  for (Index particle = 0; particle < tree.particleCount(); ++particle) {
+    if (m.bestDistance[static_cast<std::size_t>(particle)] < infinity) {
+      contacts.push_back(m.bestContact[static_cast<std::size_t>(particle)]);
+    }
+  }
+  std::sort(edgeSprings.begin() + static_cast<std::ptrdiff_t>(firstSpring), edgeSprings.end(),
+            [](const cloth::ContactSpring& x, const cloth::ContactSpring& y) {
+              if (x.particles[0] != y.particles[0]) {
+                return x.particles[0] < y.particles[0];
+              }
+              if (x.particles[1] != y.particles[1]) {
+                return x.particles[1] < y.particles[1];
+              }
+              return x.obstacle < y.obstacle;
+            });
+}
+
+int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vector& start,
+                               const cloth::Vector& end, double time, double stepSize,
+                               const std::vector<char>& inContact,
+                               std::vector<cloth::ObstacleContact>& entering) {
+  Impl& m = *impl_;
+  if (m.obstacles.empty()) {
+    return 0;
+  }
+  if (start.size() != end.size()) {
+    throw std::invalid_argument("checkStep: start and end positions differ in size");
+  }
+  detail::ParticleTree& tree = m.treeFor(&asset, end);
+  const btDbvtVolume cloth = tree.bounds();
+  const auto& edges = tree.edges();
+  double longestEdge = 0.0;  // m, at the end of the step
+  for (const auto& edge : edges) {
+    longestEdge =
+        std::max(longestEdge,
+                 (particlePosition(end, edge[0]) - particlePosition(end, edge[1])).squaredNorm());
+  }
+  longestEdge = std::sqrt(longestEdge);
+  m.nearCloth(cloth, m.largestThickness + longestEdge);
+  const unsigned counted = m.nextStamp();
+  int crossingEdges = 0;
+  Impl::Placed& atEnd = m.placedA;
+  Impl::Placed& atStart = m.placedB;
+  const auto flagged = [&inContact](Index particle) {
+    return static_cast<std::size_t>(particle) < inContact.size() &&
+           inContact[static_cast<std::size_t>(particle)] != 0;
+  };
+  for (const int index : m.nearObstacles) {
+    m.place(index, time + stepSize, atEnd);
+    if (atEnd.partPoses.empty()) {
+      continue;
+    }
+    m.place(index, time, atStart);
+    const double thickness = atEnd.obstacle->properties.thickness;
+    // Every end of an edge that can pass through the obstacle lies within an edge length of
+    // its box; the particles that end within the thickness are among them.
+    const double reach = std::max(thickness, longestEdge);  // m
+    m.nearParticles.clear();
+    tree.query(m.box(atEnd, reach, cloth), m.nearParticles);
+    m.nextStamp();
+    for (const Index particle : m.nearParticles) {
+      const SurfacePoint& last = m.particleNearest(atEnd, end, particle, reach);
+      const auto i = static_cast<std::size_t>(particle);
+      if (flagged(particle) || !(last.distance < thickness) ||
+          !(last.distance < m.bestDistance[i])) {
+        continue;
+      }
+      m.bestDistance[i] = last.distance;
+      // The side the particle came from, unless it already started inside.
+      SurfacePoint first;
+      if (Impl::nearest(atStart, particlePosition(start, particle), infinity, first) &&
+          first.distance > 0.0) {
+        m.bestContact[i] = m.contact(atStart, particle, first);
+      } else {
+        m.bestContact[i] = m.contact(atEnd, particle, last);
+      }
+    }
+
+    // Edges through the inside. The signed distance changes at most as fast as the position,
+    // so an edge of length L with end distances da, db stays above (da + db - L) / 2; for one
+    // convex part the distance is convex along the edge and stays above the end tangents.
+    const double meshRange = 2.0 * reach;
+    const bool convex =
+        atEnd.obstacle->parts.size() == 1 && detail::hasSegmentQuery(atEnd.obstacle->parts[0].kind);
+    for (const Index particle : m.nearParticles) {
+      for (const Index* e = tree.edgesBegin(particle); e != tree.edgesEnd(particle); ++e) {
+        const auto edge = static_cast<std::size_t>(*e);
+        if (m.edgeStamp[edge] == m.stamp || m.edgeCounted[edge] == counted) {
+          continue;
+        }
+        m.edgeStamp[edge] = m.stamp;
+        const Index first = edges[edge][0];
+        const Index second = edges[edge][1];
+        const Vector3 a = particlePosition(end, first);
+        const Vector3 b = particlePosition(end, second);
+        const SurfacePoint& endA = m.particleNearest(atEnd, end, first, reach);
+        const SurfacePoint& endB = m.particleNearest(atEnd, end, second, reach);
+        const double lowest = convex ? lowestAlong(endA, endB, b - a)
+                                     : 0.5 * (std::min(endA.distance, reach) +
+                                              std::min(endB.distance, reach) - (b - a).norm());
+        if (lowest >= -penetrationTolerance) {
+          continue;
+        }
+        const auto& parts = atEnd.obstacle->parts;
+        for (std::size_t k = 0; k < parts.size(); ++k) {
+          if (detail::segmentPenetrates(parts[k], atEnd.partPoses[k], a, b, penetrationTolerance,
+                                        meshRange)) {
+            m.edgeCounted[edge] = counted;
+            ++crossingEdges;
+            break;
+          }
+        }
+      }
+    }
+  }
+  for (Index particle = 0; particle < tree.particleCount(); ++particle) {
+    if (m.bestDistance[static_cast<std::size_t>(particle)] < infinity) {
+      entering.push_back(m.bestContact[static_cast<std::size_t>(particle)]);
+    }
+  }
+  return crossingEdges;
+}
+
+int BulletObstacles::countPenetrations(const cloth::Vector& positions, double time) {
+  Impl& m = *impl_;
+  if (m.obstacles.empty() || positions.size() == 0) {
+    return 0;
+  }
+  detail::ParticleTree& tree = m.treeFor(nullptr, positions);
+  const btDbvtVolume cloth = tree.bounds();
+  m.nearCloth(cloth, 0.0);
+  int inside = 0;
+  Impl::Placed& placed = m.placedA;
+  for (const int index : m.nearObstacles) {
+    m.place(index, time, placed);
+    if (placed.partPoses.empty()) {
+      continue;
+    }
+    m.nearParticles.clear();
+    tree.query(m.box(placed, 0.0, cloth), m.nearParticles);
+    for (const Index particle : m.nearParticles) {
+      const auto i = static_cast<std::size_t>(particle);
+      if (m.bestDistance[i] < infinity) {
+        continue;  // already counted
+      }
+      SurfacePoint surface;
+      if (Impl::nearest(placed, particlePosition(positions, particle), infinity, surface) &&
+          surface.distance < -penetrationTolerance) {
+        m.bestDistance[i] = surface.distance;
+        ++inside;
+      }
+    }
+  }
+  return inside;
+}
+
+void BulletObstacles::addImpulse(int obstacle, const cloth::Vector3& point,
+                                 const cloth::Vector3& impulse) {
+  impl_->checked(obstacle);
+  auto& target = impl_->obstacles[static_cast<std::size_t>(obstacle)];
+  target.linearImpulse += impulse;
+  target.angularImpulse += (point - target.framePose.translation).cross(impulse);
+}
+
+}  // namespace largesteps::bullet

@@ -1,0 +1,76 @@
+#pragma once
+// What a step knows about contact (the paper's section 6): the particles held by obstacles, and
+// the stiff, strongly damped springs between close elements. Collision back ends produce them
+// (collider.h); the integrator turns contacts into constraints and springs into entries of A
+// and b (contact_response.h).
+
+#include <array>
+#include <vector>
+
+#include "largesteps/cloth/types.h"
+
+namespace largesteps::cloth {
+
+// A particle against an obstacle: the paper's 1-DOF constraint along the normal. The solve
+// gives the particle the obstacle's normal velocity (z) and the position correction y moves it
+// to `thickness` out of the surface; it stays free (with friction) in the tangent plane.
+struct ObstacleContact {
+  Index particle = 0;
+  Vector3 normal = Vector3::UnitY();        // unit, out of the obstacle
+  Vector3 point = Vector3::Zero();          // closest point of the obstacle's surface, m
+  Vector3 surfaceVelocity = Vector3::Zero();  // of the obstacle at `point`, m/s
+  double distance = 0.0;   // signed distance of the particle from the surface, m (< 0 inside)
+  double thickness = 0.0;  // the obstacle's collision margin, m: where the particle is held
+  double friction = 0.0;   // Coulomb coefficient (dimensionless)
+  int obstacle = -1;       // the back end's index of the body, for the impulses it gets back
+};
+
+// A spring along a fixed unit normal n acting on up to four particles with weights w_k:
+//   gap = sum_k w_k n . x_k - n . p   (p a point moving with an obstacle, or none)
+// It pushes the gap back to `rest` (stiffly) and damps the gap's rate strongly. Cloth-cloth
+// proximity: a vertex against a triangle, w = (1, -b0, -b1, -b2) with the closest point's
+// barycentric coordinates, or an edge against an edge, w = (1 - s, s, -(1 - t), -t). An
+// obstacle's sharp feature against a cloth edge: w = (1 - s, s), p on the obstacle.
+struct ContactSpring {
+  std::array<Index, 4> particles{};
+  std::array<double, 4> weights{};
+  int count = 0;
+  Vector3 normal = Vector3::UnitY();
+  double gap = 0.0;   // at the start of the step, m
+  double rest = 0.0;  // the thickness to keep, m
+  double obstacleNormalVelocity = 0.0;  // n . (velocity of p), m/s; 0 for cloth-cloth
+  int obstacle = -1;                    // body index for an obstacle spring, -1 for cloth-cloth
+  // false: damping only (a pair the continuous test caught crossing in a rejected attempt,
+  // still farther apart than `rest`: only its approach is stopped).
+  bool stiff = true;
+};
+
+// Settings of the contact response; every one is reachable from ClothSettings.
+struct ContactSettings {
+  // Cloth-cloth contact of this cloth (with itself and with the other pieces of its mesh).
+  // Off by default: a scene pays for it only where cloth can fold.
+  bool selfContact = false;
+  // Cloth thickness for cloth-cloth contact, m: close pairs are held this far apart. Pairs
+  // that are closer than 1.5 thickness in the rest shape are never tested (they touch at rest).
+  double thickness = 0.004;
+  // Spring stiffness and damping as dimensionless multiples of the pair's effective mass m:
+  // k = stiffness m / h^2 (N/m) and c = damping m / h (N s/m) for a step h. With damping 10,
+  // one step removes ten elevenths of the pair's approach speed: the paper's strong damping.
+  double springStiffness = 1.0;
+  double springDamping = 10.0;
+  // A contact is found when the particle is within this multiple of the obstacle's thickness,
+  // so a particle resting on the surface does not flicker in and out of contact.
+  double detectionFactor = 1.25;
+  // Re-solves of one step after its candidate moved particles into an obstacle, each with the
+  // new contacts added; after that the step is rejected and halved.
+  int maxContactRounds = 3;
+};
+
+// What a step did with contact, for the profile and for the next step's release test.
+struct ContactCounts {
+  int obstacleContacts = 0;
+  int springs = 0;        // cloth-cloth
+  int edgeSprings = 0;    // obstacle features against cloth edges
+};
+
+}  // namespace largesteps::cloth

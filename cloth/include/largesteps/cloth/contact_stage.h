@@ -1,0 +1,104 @@
+#pragma once
+// The contact stage of a step (the paper's section 6, with Bridson et al.'s continuous test):
+//   detect   at an accepted state: the particles near obstacles become contacts (unless their
+//            constraint last pulled: released), cloth edges near sharp obstacle features get
+//            springs, and close cloth-cloth pairs get stiff, strongly damped springs;
+//   inputsFor one attempt of size h: the user's constraints plus one constraint per contact
+//            (z matches the obstacle's normal velocity; a sticking contact is held in all
+//            three directions, moving with the surface), the position correction y that puts
+//            contacts back at the thickness and pushes close pairs apart, and the spring and
+//            sliding-friction terms the integrator adds to A and b;
+//   check    a candidate that passed the stepper's checks: particles that moved into an
+//            obstacle become contacts and the step is solved again at the same size; a cloth
+//            edge through an obstacle or a triangle crossing another rejects the step, which
+//            is halved like a step that stretched too far;
+//   accept   an accepted step: the constraint impulses decide which contacts pull (released
+//            next time), give the normal forces friction is bounded by, and go back to the
+//            obstacles as impulses (two-way coupling).
+//
+// Friction is Coulomb's, with static friction exact: a sticking contact stays stuck while the
+// tangential impulse holding it is within mu times the normal impulse, and slides from the
+// next step when it is not; a sliding one feels mu |f_n| against its slip and sticks again
+// when its slip stops or reverses within a step. A new contact sticks when friction can stop
+// its slip within the step.
+// Everything runs on the calling thread in a fixed order, so results do not depend on threads.
+
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "largesteps/cloth/collider.h"
+#include "largesteps/cloth/contact_response.h"
+#include "largesteps/cloth/integrator.h"
+#include "largesteps/cloth/self_contact.h"
+
+namespace largesteps::cloth {
+
+class ContactStage {
+ public:
+  enum class Outcome { Clear, NewContacts, Crossing };
+
+  void setObstacles(ObstacleCollider* obstacles) { obstacles_ = obstacles; }
+  ObstacleCollider* obstacles() const { return obstacles_; }
+  void setHierarchy(std::unique_ptr<TriangleHierarchy> hierarchy) {
+    hierarchy_ = std::move(hierarchy);
+  }
+  bool hasHierarchy() const { return hierarchy_ != nullptr; }
+  bool active(const ContactSettings& settings) const {
+    return obstacles_ != nullptr || (settings.selfContact && hierarchy_ != nullptr);
+  }
+
+  void detect(const StepInputs& inputs, const ContactSettings& settings, const ClothState& state);
+  StepInputs inputsFor(const StepInputs& inputs, const ContactSettings& settings,
+                       const ClothState& state, double stepSize);
+  Outcome check(const StepInputs& inputs, const ContactSettings& settings, const ClothState& start,
+                const ClothState& candidate, double stepSize, int round);
+  // Forgets what was found for the attempt's size (contacts forced by check); call when the
+  // step size changes.
+  void discardAttempt() { forced_.clear(); }
+  void accept(const StepInputs& inputs, const ContactSettings& settings, const ClothState& start,
+              const ClothState& candidate, double stepSize);
+
+  ContactCounts counts() const;
+  // Particles inside an obstacle's shape (deeper than its thickness); 0 without obstacles.
+  int penetrations(const Vector& positions, double time) const;
+
+ private:
+  void resize(Index particleCount);
+  void collectContacts();
+  void buildCorrection(const StepInputs& inputs, const ContactSettings& settings);
+
+  ObstacleCollider* obstacles_ = nullptr;
+  std::unique_ptr<TriangleHierarchy> hierarchy_;
+  SelfContact selfContact_;
+
+  // Per particle.
+  std::vector<char> userConstrained_, inContact_, released_, nearObstacle_, wasContact_;
+  std::vector<double> lastNormalForce_;  // N, of the last accepted step's constraint
+  std::vector<char> sliding_;
+  Vector frictionDirection_;  // 3n: unit direction friction pushed a particle that began to slide
+  std::vector<int> springCount_;
+  Vector sideReference_;  // positions before the last accepted step
+
+  // Found at the accepted state.
+  std::vector<ObstacleContact> found_;     // from the back end
+  std::vector<ObstacleContact> detected_;  // after the release rule
+  std::vector<ContactSpring> edgeSprings_, selfSprings_;
+  std::vector<std::pair<Index, Index>> trianglePairs_;
+  std::vector<Index> releasedList_, lastContacts_, previousContacts_;
+  // Added by check for the retries of the same step.
+  std::vector<ObstacleContact> forced_, entering_;
+  std::vector<ContactSpring> crossingSprings_;
+
+  // The attempt's inputs.
+  std::vector<ParticleConstraint> stepConstraints_;
+  std::vector<ObstacleContact> contacts_;
+  std::vector<FrictionTerm> friction_;
+  std::vector<char> sticking_;  // per contact of the attempt
+  std::vector<Vector3> slipDirection_;  // per contact: the slip direction friction opposed
+  std::vector<ContactSpring> springs_;
+  Vector correction_, impulse_;
+  ContactTerms terms_;
+};
+
+}  // namespace largesteps::cloth

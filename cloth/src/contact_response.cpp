@@ -1,0 +1,102 @@
+#include "largesteps/cloth/contact_response.h"
+
+namespace largesteps::cloth {
+
+namespace {
+
+struct SpringCoefficients {
+  double stiffness;  // k, N/m
+  double damping;    // c, N s/m
+};
+
+SpringCoefficients coefficientsOf(const ContactSpring& spring, const ContactSettings& settings,
+                                  double stepSize, const std::vector<double>& masses) {
+  const double mass = effectiveMass(spring, masses);
+  const double stiffness =
+      spring.stiff ? settings.springStiffness * mass / (stepSize * stepSize) : 0.0;
+  return {stiffness, settings.springDamping * mass / stepSize};
+}
+
+// sum_k w_k n . vector_k
+double alongGradient(const ContactSpring& spring, const Vector& vector) {
+  double sum = 0.0;
+  for (int k = 0; k < spring.count; ++k)
+    sum += spring.weights[k] * spring.normal.dot(particle(vector, spring.particles[k]));
+  return sum;
+}
+
+}  // namespace
+
+double effectiveMass(const ContactSpring& spring, const std::vector<double>& masses) {
+  double inverse = 0.0;
+  for (int k = 0; k < spring.count; ++k)
+    inverse += spring.weights[k] * spring.weights[k] / masses[spring.particles[k]];
+  return inverse > 0.0 ? 1.0 / inverse : 0.0;
+}
+
+void addContactSprings(const std::vector<ContactSpring>& springs, const ContactSettings& settings,
+                       double stepSize, const std::vector<double>& masses, const Vector& velocities,
+                       const Vector& correction, BlockSparseMatrix& matrix, Vector& rightHandSide) {
+  const double h = stepSize;
+  for (const ContactSpring& spring : springs) {
+    const auto [k, c] = coefficientsOf(spring, settings, h, masses);
+    const double rate = alongGradient(spring, velocities) - spring.obstacleNormalVelocity;
+    const double displacement = h * alongGradient(spring, velocities) +
+                                alongGradient(spring, correction) -
+                                h * spring.obstacleNormalVelocity;
+    const double scalar = -k * (spring.gap - spring.rest + displacement) - c * rate;
+    const Matrix3 normalOuter = spring.normal * spring.normal.transpose();
+    const double matrixScale = h * c + h * h * k;
+    for (int a = 0; a < spring.count; ++a) {
+      particle(rightHandSide, spring.particles[a]) += h * scalar * spring.weights[a] * spring.normal;
+      for (int b = 0; b < spring.count; ++b) {
+        matrix.addExtraBlock(spring.particles[a], spring.particles[b],
+                             (matrixScale * spring.weights[a] * spring.weights[b]) * normalOuter);
+      }
+    }
+  }
+}
+
+FrictionTerm slidingFriction(const ObstacleContact& contact, double normalForce,
+                             const Vector3& slip, const Vector3& direction) {
+  FrictionTerm term;
+  const double coulomb = contact.friction * normalForce;  // N
+  const double speed = slip.norm();
+  if (coulomb <= 0.0)
+    return term;
+  if (speed <= 1e-9) {
+    term.force = -coulomb * direction;
+    return term;
+  }
+  const Vector3 along = slip / speed;
+  const Matrix3 tangent = Matrix3::Identity() - contact.normal * contact.normal.transpose();
+  term.force = -coulomb * along;
+  term.damping = (coulomb / speed) * (tangent - along * along.transpose());
+  return term;
+}
+
+void addFriction(const std::vector<ObstacleContact>& contacts,
+                 const std::vector<FrictionTerm>& friction, double stepSize,
+                 const Vector& velocities, BlockSparseMatrix& matrix, Vector& rightHandSide) {
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const ObstacleContact& contact = contacts[k];
+    const FrictionTerm& term = friction[k];
+    const Vector3 relative = particle(velocities, contact.particle) - contact.surfaceVelocity;
+    matrix.addExtraBlock(contact.particle, contact.particle, stepSize * term.damping);
+    particle(rightHandSide, contact.particle) +=
+        stepSize * (term.force - term.damping * relative);
+  }
+}
+
+double springForceAtEnd(const ContactSpring& spring, const ContactSettings& settings,
+                        double stepSize, const std::vector<double>& masses, const Vector& start,
+                        const Vector& end, const Vector& endVelocities) {
+  const auto [k, c] = coefficientsOf(spring, settings, stepSize, masses);
+  const double gapAtEnd = spring.gap + alongGradient(spring, end) - alongGradient(spring, start) -
+                          stepSize * spring.obstacleNormalVelocity;
+  const double rate = alongGradient(spring, endVelocities) - spring.obstacleNormalVelocity;
+  const double stretch = gapAtEnd < spring.rest ? gapAtEnd - spring.rest : 0.0;
+  return -k * stretch - c * rate;
+}
+
+}  // namespace largesteps::cloth

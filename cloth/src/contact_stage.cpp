@@ -1,0 +1,289 @@
+#include "largesteps/cloth/contact_stage.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace largesteps::cloth {
+
+void ContactStage::resize(Index particleCount) {
+  if (static_cast<Index>(inContact_.size()) == particleCount)
+    return;
+  const auto size = static_cast<std::size_t>(particleCount);
+  userConstrained_.assign(size, 0);
+  inContact_.assign(size, 0);
+  released_.assign(size, 0);
+  nearObstacle_.assign(size, 0);
+  wasContact_.assign(size, 0);
+  lastNormalForce_.assign(size, 0.0);
+  sliding_.assign(size, 0);
+  frictionDirection_.setZero(3 * particleCount);
+  springCount_.assign(size, 0);
+  correction_.setZero(3 * particleCount);
+  impulse_.setZero(3 * particleCount);
+  releasedList_.clear();
+  lastContacts_.clear();
+}
+
+void ContactStage::detect(const StepInputs& inputs, const ContactSettings& settings,
+                          const ClothState& state) {
+  resize(inputs.asset.particleCount());
+  if (sideReference_.size() != state.positions.size())
+    sideReference_ = state.positions;
+  std::fill(userConstrained_.begin(), userConstrained_.end(), 0);
+  for (const ParticleConstraint& constraint : inputs.constraints)
+    userConstrained_[constraint.particle] = 1;
+
+  found_.clear();
+  edgeSprings_.clear();
+  if (obstacles_ != nullptr) {
+    obstacles_->findContacts(inputs.asset, state.positions, state.time, settings.detectionFactor,
+                             found_, edgeSprings_);
+  }
+  // The release rule: a particle whose constraint pulled it towards the obstacle in its last
+  // step stays free while it is within the detection distance and outside the shape.
+  for (const ObstacleContact& contact : found_)
+    nearObstacle_[contact.particle] = 1;
+  std::erase_if(releasedList_, [&](Index p) {
+    if (nearObstacle_[p])
+      return false;
+    released_[p] = 0;
+    return true;
+  });
+  detected_.clear();
+  for (const ObstacleContact& contact : found_) {
+    const Index p = contact.particle;
+    nearObstacle_[p] = 0;
+    if (userConstrained_[p] || (released_[p] && contact.distance > 0.0))
+      continue;
+    detected_.push_back(contact);
+  }
+
+  selfSprings_.clear();
+  if (settings.selfContact && hierarchy_ != nullptr) {
+    // Boxes grown by half the thickness each pair whenever their triangles may be closer than
+    // the thickness.
+    hierarchy_->proximityPairs(state.positions, 0.5 * settings.thickness, trianglePairs_);
+    selfContact_.findSprings(inputs.asset, trianglePairs_, state.positions, sideReference_,
+                             settings.thickness, selfSprings_);
+  }
+  forced_.clear();
+  crossingSprings_.clear();
+}
+
+void ContactStage::collectContacts() {
+  contacts_ = detected_;
+  contacts_.insert(contacts_.end(), forced_.begin(), forced_.end());
+  std::fill(inContact_.begin(), inContact_.end(), 0);
+  for (const ObstacleContact& contact : contacts_)
+    inContact_[contact.particle] = 1;
+  for (std::size_t p = 0; p < userConstrained_.size(); ++p)
+    inContact_[p] = static_cast<char>(inContact_[p] | userConstrained_[p]);
+}
+
+void ContactStage::buildCorrection(const StepInputs& inputs, const ContactSettings& settings) {
+  (void)settings;
+  // y of the springs: each stiff spring short of its rest gap moves its particles apart along
+  // its normal, shared by mass (w_k m / m_k of the shortfall), so the gap would close exactly;
+  // a particle in several springs takes the average.
+  correction_.setZero();
+  std::fill(springCount_.begin(), springCount_.end(), 0);
+  for (const ContactSpring& spring : springs_) {
+    if (!spring.stiff || spring.gap >= spring.rest)
+      continue;
+    for (int k = 0; k < spring.count; ++k)
+      ++springCount_[spring.particles[k]];
+  }
+  for (const ContactSpring& spring : springs_) {
+    if (!spring.stiff || spring.gap >= spring.rest)
+      continue;
+    const double mass = effectiveMass(spring, inputs.masses);
+    const double shortfall = spring.rest - spring.gap;
+    for (int k = 0; k < spring.count; ++k) {
+      const Index p = spring.particles[k];
+      particle(correction_, p) += (spring.weights[k] * mass / inputs.masses[p] * shortfall /
+                                   springCount_[p]) *
+                                  spring.normal;
+    }
+  }
+  // The user's constraints hold exactly: y only moves a constrained particle in its free
+  // directions (the filter S_i of constraints.h).
+  for (const ParticleConstraint& constraint : inputs.constraints) {
+    auto block = particle(correction_, constraint.particle);
+    block = (Matrix3::Identity() - constraint.constrainedProjector()) * Vector3(block);
+  }
+  // A contact is put back at the thickness along its normal (the paper's y); the springs keep
+  // only their tangential share there.
+  for (const ObstacleContact& contact : contacts_) {
+    auto block = particle(correction_, contact.particle);
+    const Vector3 tangential = Vector3(block) - contact.normal * contact.normal.dot(block);
+    block = tangential + (contact.thickness - contact.distance) * contact.normal;
+  }
+}
+
+StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettings& settings,
+                                   const ClothState& state, double stepSize) {
+  const double h = stepSize;
+  collectContacts();
+  springs_ = edgeSprings_;
+  springs_.insert(springs_.end(), selfSprings_.begin(), selfSprings_.end());
+  springs_.insert(springs_.end(), crossingSprings_.begin(), crossingSprings_.end());
+
+  // One constraint per contact, whose anchor starts at the particle and moves with the
+  // obstacle's surface: a plane constraint (z = n n^T (v_obstacle - v0)) for a sliding or
+  // frictionless contact, a pin (z = v_obstacle - v0) for a sticking one.
+  stepConstraints_ = inputs.constraints;
+  friction_.clear();
+  sticking_.clear();
+  slipDirection_.clear();
+  for (const ObstacleContact& contact : contacts_) {
+    const Index p = contact.particle;
+    const double mass = inputs.masses[p];
+    const Vector3 relative = particle(state.velocities, p) - contact.surfaceVelocity;
+    const Vector3 slip = relative - contact.normal * contact.normal.dot(relative);
+    // The normal force bounding friction: the last step's; for a new contact, the force that
+    // stops its approach and holds its external load.
+    double normalForce = lastNormalForce_[p];
+    bool stick = !sliding_[p];
+    if (!wasContact_[p]) {
+      normalForce = mass * std::max(0.0, -contact.normal.dot(relative)) / h +
+                    std::max(0.0, -contact.normal.dot(particle(inputs.externalForce, p)));
+      stick = mass * slip.norm() <= contact.friction * normalForce * h;
+    }
+    stick = stick && contact.friction > 0.0;
+
+    ParticleConstraint constraint;
+    constraint.particle = p;
+    constraint.kind = stick ? ConstraintKind::Pin : ConstraintKind::Plane;
+    constraint.axis = contact.normal;
+    constraint.anchor = particle(state.positions, p);
+    constraint.anchorVelocity = contact.surfaceVelocity;
+    stepConstraints_.push_back(constraint);
+
+    const Vector3 direction = slip.norm() > 1e-9
+                                  ? Vector3(slip.normalized())
+                                  : Vector3(-particle(frictionDirection_, p));
+    sticking_.push_back(stick ? 1 : 0);
+    slipDirection_.push_back(direction);
+    friction_.push_back(stick ? FrictionTerm{}
+                              : slidingFriction(contact, normalForce, slip, direction));
+  }
+  buildCorrection(inputs, settings);
+
+  terms_.settings = &settings;
+  terms_.springs = &springs_;
+  terms_.contacts = &contacts_;
+  terms_.friction = &friction_;
+  terms_.constraintImpulse = &impulse_;
+  return StepInputs{inputs.asset,    inputs.forces,  inputs.masses,  inputs.externalForce,
+                    stepConstraints_, correction_,   inputs.solver,  inputs.threads,
+                    &terms_};
+}
+
+ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
+                                          const ContactSettings& settings,
+                                          const ClothState& start, const ClothState& candidate,
+                                          double stepSize, int round) {
+  Outcome outcome = Outcome::Clear;
+  if (obstacles_ != nullptr) {
+    entering_.clear();
+    const int edgesThrough =
+        obstacles_->checkStep(inputs.asset, start.positions, candidate.positions, start.time,
+                              stepSize, inContact_, entering_);
+    if (!entering_.empty() && round < settings.maxContactRounds) {
+      forced_.insert(forced_.end(), entering_.begin(), entering_.end());
+      return Outcome::NewContacts;
+    }
+    if (!entering_.empty() || edgesThrough > 0)
+      outcome = Outcome::Crossing;
+  }
+  if (settings.selfContact && hierarchy_ != nullptr) {
+    // The continuous test counts touching within its tolerance (1e-6 m) as crossing.
+    hierarchy_->sweptPairs(start.positions, candidate.positions, 1e-6, trianglePairs_);
+    if (selfContact_.findCrossings(inputs.asset, trianglePairs_, start.positions,
+                                   candidate.positions, settings.thickness,
+                                   crossingSprings_) > 0)
+      outcome = Outcome::Crossing;
+  }
+  return outcome;
+}
+
+void ContactStage::accept(const StepInputs& inputs, const ContactSettings& settings,
+                          const ClothState& start, const ClothState& candidate, double stepSize) {
+  const double h = stepSize;
+  for (Index p : lastContacts_)
+    wasContact_[p] = 0;
+  previousContacts_.swap(lastContacts_);
+  lastContacts_.clear();
+  for (std::size_t k = 0; k < contacts_.size(); ++k) {
+    const ObstacleContact& contact = contacts_[k];
+    const Index p = contact.particle;
+    // The constraint's impulse (N s): along the normal, positive pushes the particle out;
+    // across it (a sticking contact only), what held it.
+    const Vector3 impulse = particle(impulse_, p);
+    const double normalImpulse = contact.normal.dot(impulse);
+    const double pushing = std::max(0.0, normalImpulse);
+    wasContact_[p] = 1;
+    lastContacts_.push_back(p);
+    lastNormalForce_[p] = pushing / h;
+    if (normalImpulse < 0.0 && !released_[p]) {
+      released_[p] = 1;
+      releasedList_.push_back(p);
+    }
+    Vector3 friction = Vector3::Zero();  // impulse on the particle, N s
+    const Vector3 relative = particle(candidate.velocities, p) - contact.surfaceVelocity;
+    if (sticking_[k]) {
+      friction = impulse - normalImpulse * contact.normal;
+      const double bound = contact.friction * pushing;
+      if (friction.norm() > bound) {
+        // Static friction cannot hold it: it slides from the next step, friction pushing the
+        // way the constraint did, at the Coulomb bound.
+        sliding_[p] = 1;
+        particle(frictionDirection_, p) = friction.normalized();
+        friction *= bound / friction.norm();
+      }
+    } else {
+      const FrictionTerm& term = friction_[k];
+      friction = h * (term.force - term.damping * relative);
+      const Vector3 slip = relative - contact.normal * contact.normal.dot(relative);
+      // Stopped or reversed within the step: friction could hold it, so it sticks again.
+      sliding_[p] = slip.dot(slipDirection_[k]) > 0.0 ? 1 : 0;
+    }
+    if (obstacles_ == nullptr || contact.obstacle < 0)
+      continue;
+    // The obstacle feels the opposite of what it gave the particle.
+    obstacles_->addImpulse(contact.obstacle, contact.point,
+                           -(pushing * contact.normal + friction));
+  }
+  // A particle that left contact starts afresh when it comes back.
+  for (Index p : previousContacts_) {
+    if (!wasContact_[p])
+      sliding_[p] = 0;
+  }
+  if (obstacles_ != nullptr) {
+    for (const ContactSpring& spring : edgeSprings_) {
+      const double force = springForceAtEnd(spring, settings, h, inputs.masses, start.positions,
+                                            candidate.positions, candidate.velocities);
+      Vector3 point = Vector3::Zero();
+      for (int k = 0; k < spring.count; ++k)
+        point += spring.weights[k] * particle(candidate.positions, spring.particles[k]);
+      // The cloth side's weights sum to one, so the cloth got h force n; the obstacle the
+      // opposite.
+      obstacles_->addImpulse(spring.obstacle, point, -(h * force) * spring.normal);
+    }
+  }
+  sideReference_ = start.positions;
+}
+
+ContactCounts ContactStage::counts() const {
+  ContactCounts counts;
+  counts.obstacleContacts = static_cast<int>(contacts_.size());
+  counts.springs = static_cast<int>(selfSprings_.size());
+  counts.edgeSprings = static_cast<int>(edgeSprings_.size());
+  return counts;
+}
+
+int ContactStage::penetrations(const Vector& positions, double time) const {
+  return obstacles_ != nullptr ? obstacles_->countPenetrations(positions, time) : 0;
+}
+
+}  // namespace largesteps::cloth

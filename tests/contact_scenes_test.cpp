@@ -1,0 +1,216 @@
+// The contact scenes as a user runs them (samples/scenes/contact_scenes.h), checked with tests
+// of their own: no particle inside an obstacle after any frame, no edge through the swept box,
+// no two triangles intersecting (an exact triangle-triangle test, not the solver's proximity
+// code), friction holding and sliding as Coulomb says, a box held up by the cloth it lies in,
+// and bit-identical reruns.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "scene_test_support.h"
+#include "scenes/contact_scenes.h"
+#include "triangle_intersection.h"
+
+namespace {
+
+using namespace largesteps;
+using cloth::Vector3;
+
+samples::SceneOptions contactOptions(int resolution) {
+  samples::SceneOptions options;
+  options.resolution = resolution;
+  options.cloth.threads = 1;
+  return options;
+}
+
+struct Watch {
+  int failedFrames = 0, penetrations = 0, nonFinite = 0, intersections = 0;
+  double peakStrain = 0.0;
+};
+
+// Runs the scene frame by frame, watching what must never happen.
+Watch runWatching(engine::Scene& scene, int frames, bool checkIntersections,
+                  const std::function<void(int)>& perFrame = {}) {
+  Watch watch;
+  cloth::Cloth& cloth = testing::firstCloth(scene);
+  for (int frame = 0; frame < frames; ++frame) {
+    const engine::FrameRecord record = scene.loop->tick();
+    const cloth::FrameProfile& profile = record.components.front().profile;
+    watch.failedFrames += profile.failed ? 1 : 0;
+    watch.penetrations += profile.penetrations;
+    watch.nonFinite += cloth.state().positions.allFinite() ? 0 : 1;
+    watch.peakStrain = std::max(watch.peakStrain, profile.maxStrain);
+    if (checkIntersections)
+      watch.intersections +=
+          testing::countIntersectingTrianglePairs(cloth.asset(), cloth.state().positions);
+    if (perFrame) perFrame(frame);
+  }
+  return watch;
+}
+
+void requireClean(const Watch& watch) {
+  CHECK(watch.failedFrames == 0);
+  CHECK(watch.nonFinite == 0);
+  CHECK(watch.penetrations == 0);
+  CHECK(watch.intersections == 0);
+}
+
+double lowestParticle(const cloth::Cloth& cloth) {
+  double lowest = 1e9;
+  for (cloth::Index p = 0; p < cloth.asset().particleCount(); ++p)
+    lowest = std::min(lowest, cloth::particle(cloth.state().positions, p).y());
+  return lowest;
+}
+
+}  // namespace
+
+TEST_CASE("a sheet drapes over a sphere, a box and a capsule without entering them",
+          "[contact][scene]") {
+  struct Case {
+    const char* name;
+    engine::Scene (*build)(const samples::SceneOptions&);
+    double top;  // m, the obstacle's highest point
+  };
+  const Case cases[] = {{"drape-sphere", samples::buildDrapeSphere, 0.8},
+                        {"drape-box", samples::buildDrapeBox, 0.5},
+                        {"drape-capsule", samples::buildDrapeCapsule, 0.55}};
+  for (const Case& c : cases) {
+    SECTION(c.name) {
+      engine::Scene scene = c.build(contactOptions(24));
+      const Watch watch = runWatching(scene, 90, false);
+      requireClean(watch);
+      cloth::Cloth& cloth = testing::firstCloth(scene);
+      // Draped: the middle of the sheet rests on the top at the obstacle's thickness, and
+      // the sheet hangs below it.
+      const cloth::Index middle = 12 * 24 + 12;
+      CHECK(cloth::particle(cloth.state().positions, middle).y() ==
+            Approx(c.top + 0.01).margin(0.01));
+      CHECK(lowestParticle(cloth) < c.top - 0.1);
+      CHECK(testing::maxSpeed(cloth) < 0.1);
+      CHECK(watch.peakStrain < 0.2);
+    }
+  }
+}
+
+TEST_CASE("a sheet on a slope holds below the friction angle and slides above it",
+          "[contact][friction][scene]") {
+  // Friction 0.5: a friction angle of atan(0.5) = 26.6 degrees.
+  auto travel = [](double degrees) {
+    samples::SceneOptions options = contactOptions(10);
+    options.slopeDegrees = degrees;
+    options.friction = 0.5;
+    engine::Scene scene = samples::buildSlope(options);
+    const Vector3 start = testing::centreOfMass(testing::firstCloth(scene));
+    const Watch watch = runWatching(scene, 30, false);
+    requireClean(watch);
+    return (testing::centreOfMass(testing::firstCloth(scene)) - start).norm();
+  };
+  const double held = travel(15.0);
+  const double sliding = travel(40.0);
+  // One second at g (sin 40 - 0.5 cos 40) = 2.55 m/s^2 covers 1.28 m, but the slope is only
+  // 0.5 m long from the middle: it slides off the end.
+  CHECK(held < 1e-3);
+  CHECK(sliding > 0.3);
+}
+
+TEST_CASE("a box swept through a hanging sheet at 5 m/s carries it, nothing passes through",
+          "[contact][scene]") {
+  engine::Scene scene = samples::buildSweep(contactOptions(24));
+  cloth::Cloth& cloth = testing::firstCloth(scene);
+  const int box = scene.world->findBody("box");
+  const Vector3 halfExtents = Vector3::Constant(0.1);
+  int edgesThrough = 0;
+  const Watch watch = runWatching(scene, 30, false, [&](int) {
+    // Every cloth edge against the box at the frame's end, by a slab test in the box's frame.
+    const engine::Pose pose = scene.world->poseOf(box);
+    for (const auto& edge : cloth.asset().edges()) {
+      const Vector3 a = pose.toLocal(cloth::particle(cloth.state().positions, edge[0]));
+      const Vector3 b = pose.toLocal(cloth::particle(cloth.state().positions, edge[1]));
+      double enter = 0.0, leave = 1.0;
+      bool outside = false;
+      for (int axis = 0; axis < 3 && !outside; ++axis) {
+        const double d = b[axis] - a[axis];
+        if (std::abs(d) < 1e-15) {
+          outside = std::abs(a[axis]) >= halfExtents[axis];
+          continue;
+        }
+        double t0 = (-halfExtents[axis] - a[axis]) / d, t1 = (halfExtents[axis] - a[axis]) / d;
+        if (t0 > t1) std::swap(t0, t1);
+        enter = std::max(enter, t0);
+        leave = std::min(leave, t1);
+        outside = enter >= leave;
+      }
+      edgesThrough += outside ? 0 : 1;
+    }
+  });
+  requireClean(watch);
+  CHECK(edgesThrough == 0);
+  // The box stopped at z = 0.25: nothing of the sheet is left behind it within its outline.
+  const engine::Pose pose = scene.world->poseOf(box);
+  CHECK(pose.position.z() == Approx(0.25).margin(1e-6));
+  int behind = 0;
+  for (cloth::Index p = 0; p < cloth.asset().particleCount(); ++p) {
+    const Vector3 local = pose.toLocal(cloth::particle(cloth.state().positions, p));
+    if (std::abs(local.x()) < 0.1 && std::abs(local.y()) < 0.1 && local.z() < -0.1) ++behind;
+  }
+  CHECK(behind == 0);
+}
+
+TEST_CASE("a pleated sheet folds onto itself and two sheets fall onto each other, no triangle "
+          "through another",
+          "[contact][self][scene]") {
+  SECTION("fold") {
+    engine::Scene scene = samples::buildFold(contactOptions(24));
+    const Watch watch = runWatching(scene, 45, true);
+    requireClean(watch);
+  }
+  SECTION("two sheets") {
+    engine::Scene scene = samples::buildTwoSheets(contactOptions(20));
+    const Watch watch = runWatching(scene, 45, true);
+    requireClean(watch);
+  }
+}
+
+TEST_CASE("without self-contact the pleat passes through itself (the check can fail)",
+          "[contact][self][scene]") {
+  samples::SceneOptions options = contactOptions(24);
+  options.selfContact = 0;
+  engine::Scene scene = samples::buildFold(options);
+  const Watch watch = runWatching(scene, 45, true);
+  CHECK(watch.intersections > 0);
+}
+
+TEST_CASE("a dynamic box lying in a hammock is held up by the cloth (two-way coupling)",
+          "[contact][coupling][scene]") {
+  auto finalHeight = [](bool coupled) {
+    samples::SceneOptions options = contactOptions(24);
+    options.coupled = coupled;
+    engine::Scene scene = samples::buildHammock(options);
+    const Watch watch = runWatching(scene, 90, false);
+    CHECK(watch.failedFrames == 0);
+    CHECK(watch.nonFinite == 0);
+    const int box = scene.world->findBody("box");
+    return std::make_pair(scene.world->poseOf(box).position.y(),
+                          scene.world->body(box).getLinearVelocity().length());
+  };
+  const auto [heldHeight, heldSpeed] = finalHeight(true);
+  CHECK(heldHeight > 0.6);  // the hammock is at 1 m; it sags under the box but holds it
+  CHECK(heldSpeed < 0.05);
+  const auto [fallenHeight, fallenSpeed] = finalHeight(false);
+  (void)fallenSpeed;
+  CHECK(fallenHeight < 0.2);  // unpushed, the box goes through to the ground
+}
+
+TEST_CASE("a run with contact is deterministic, on any thread count", "[contact][determinism]") {
+  // 96 x 96 particles, so that a step really takes two threads (one per 8192 particles).
+  auto run = [](int resolution, int threads, int frames) {
+    samples::SceneOptions options = contactOptions(resolution);
+    options.cloth.threads = threads;
+    engine::Scene scene = samples::buildFold(options);
+    testing::runFrames(scene, frames);
+    return testing::firstCloth(scene).state().positions;
+  };
+  CHECK(run(24, 1, 20) == run(24, 1, 20));
+  CHECK(run(96, 1, 4) == run(96, 2, 4));
+}

@@ -1,0 +1,211 @@
+// The contact pipeline of the solver itself (contact_stage.h), against an analytic plane
+// obstacle written here, so these tests need no collision back end: the paper's contact
+// constraints hold exactly, contacts release when they pull, friction obeys the Coulomb bound,
+// and the impulses handed back to the obstacle carry the cloth's weight.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "largesteps/cloth/cloth.h"
+
+namespace {
+
+using namespace largesteps::cloth;
+
+// The half-space n . x < offset + speed t is solid: a floor, a slope or a rising platform.
+class PlaneObstacle final : public ObstacleCollider {
+ public:
+  Vector3 normal = Vector3::UnitY();
+  double offset = 0.0;     // m, at time 0
+  double speed = 0.0;      // m/s along the normal
+  double thickness = 0.01; // m
+  double friction = 0.5;
+  Vector3 impulse = Vector3::Zero();  // gathered, N s
+
+  double surfaceAt(double time) const { return offset + speed * time; }
+  double distance(const Vector3& x, double time) const { return normal.dot(x) - surfaceAt(time); }
+
+  ObstacleContact contactFor(Index p, const Vector3& x, double time) const {
+    ObstacleContact contact;
+    contact.particle = p;
+    contact.normal = normal;
+    contact.distance = distance(x, time);
+    contact.point = x - contact.distance * normal;
+    contact.surfaceVelocity = speed * normal;
+    contact.thickness = thickness;
+    contact.friction = friction;
+    contact.obstacle = 0;
+    return contact;
+  }
+  void findContacts(const ClothAsset& asset, const Vector& positions, double time,
+                    double detectionFactor, std::vector<ObstacleContact>& contacts,
+                    std::vector<ContactSpring>&) override {
+    for (Index p = 0; p < asset.particleCount(); ++p) {
+      if (distance(particle(positions, p), time) < detectionFactor * thickness)
+        contacts.push_back(contactFor(p, particle(positions, p), time));
+    }
+  }
+  int checkStep(const ClothAsset& asset, const Vector& start, const Vector& end, double time,
+                double stepSize, const std::vector<char>& inContact,
+                std::vector<ObstacleContact>& entering) override {
+    for (Index p = 0; p < asset.particleCount(); ++p) {
+      if (!inContact[p] && distance(particle(end, p), time + stepSize) < thickness)
+        entering.push_back(contactFor(p, particle(start, p), time));
+    }
+    return 0;
+  }
+  int countPenetrations(const Vector& positions, double time) override {
+    int count = 0;
+    for (Index p = 0; p < static_cast<Index>(positions.size() / 3); ++p)
+      count += distance(particle(positions, p), time) < -1e-6 ? 1 : 0;
+    return count;
+  }
+  void addImpulse(int, const Vector3&, const Vector3& value) override { impulse += value; }
+};
+
+std::unique_ptr<Cloth> sheetAbove(int resolution, double size, double height, Vector3 normal,
+                                  double friction, PlaneObstacle& plane) {
+  // A flat sheet lying in the plane n . x = height, centred on the normal's line.
+  const Vector3 u = normal.unitOrthogonal();
+  const Vector3 v = normal.cross(u);
+  TriangleMesh mesh = makeGridSheet(resolution, size, size, Vector3::Zero(), Vector3::UnitZ());
+  for (Vector3& x : mesh.positions) {
+    const double a = x.x() - 0.5 * size, b = x.z() - 0.5 * size;
+    x = a * u + b * v + height * normal;
+  }
+  ClothSettings settings;
+  settings.threads = 1;
+  plane.normal = normal;
+  plane.friction = friction;
+  auto cloth = std::make_unique<Cloth>(ClothAsset::fromMesh(mesh), settings);
+  cloth->setObstacles(&plane);
+  return cloth;
+}
+
+double lowestDistance(const Cloth& cloth, const PlaneObstacle& plane) {
+  double lowest = 1e9;
+  for (Index p = 0; p < cloth.asset().particleCount(); ++p)
+    lowest = std::min(lowest, plane.distance(particle(cloth.state().positions, p), cloth.state().time));
+  return lowest;
+}
+
+Vector3 centre(const Cloth& cloth) {
+  Vector3 sum = Vector3::Zero();
+  for (Index p = 0; p < cloth.asset().particleCount(); ++p) sum += particle(cloth.state().positions, p);
+  return sum / cloth.asset().particleCount();
+}
+
+double totalMass(const Cloth& cloth) {
+  double mass = 0.0;
+  for (double m : cloth.masses()) mass += m;
+  return mass;
+}
+
+}  // namespace
+
+TEST_CASE("a sheet dropped on a floor lands on it, never inside, and comes to rest",
+          "[contact]") {
+  PlaneObstacle floor;
+  auto cloth = sheetAbove(16, 0.5, 0.3, Vector3::UnitY(), 0.5, floor);
+  double lowest = 1e9;
+  int framesWithContact = 0;
+  for (int frame = 0; frame < 90; ++frame) {
+    const FrameProfile profile = cloth->advance(1.0 / 30.0);
+    REQUIRE(!profile.failed);
+    REQUIRE(cloth->state().positions.allFinite());
+    REQUIRE(profile.penetrations == 0);
+    lowest = std::min(lowest, lowestDistance(*cloth, floor));
+    framesWithContact += profile.contacts > 0 ? 1 : 0;
+  }
+  CHECK(lowest > 0.0);  // never inside the solid
+  CHECK(framesWithContact > 50);
+  // At rest on the floor, held at the thickness.
+  double largestSpeed = 0.0;
+  for (Index p = 0; p < cloth->asset().particleCount(); ++p)
+    largestSpeed = std::max(largestSpeed, particle(cloth->state().velocities, p).norm());
+  CHECK(largestSpeed < 1e-3);
+  CHECK(centre(*cloth).y() == Approx(floor.thickness).margin(2e-3));
+}
+
+TEST_CASE("contact constraints give each contact the obstacle's normal velocity exactly",
+          "[contact]") {
+  // A platform rising at 0.5 m/s under a resting sheet carries it: every contact particle
+  // moves up at exactly the platform's speed (the paper's z), and none goes inside.
+  PlaneObstacle platform;
+  auto cloth = sheetAbove(12, 0.4, 0.01, Vector3::UnitY(), 0.5, platform);
+  for (int frame = 0; frame < 10; ++frame) cloth->advance(1.0 / 30.0);
+  platform.speed = 0.5;
+  platform.offset = -0.5 * cloth->state().time;  // continuous: the surface is at 0 now
+  for (int frame = 0; frame < 15; ++frame) {
+    const FrameProfile profile = cloth->advance(1.0 / 30.0);
+    REQUIRE(profile.penetrations == 0);
+    REQUIRE(profile.contacts == cloth->asset().particleCount());
+    for (Index p = 0; p < cloth->asset().particleCount(); ++p)
+      REQUIRE(particle(cloth->state().velocities, p).y() == Approx(0.5).margin(1e-9));
+  }
+  CHECK(lowestDistance(*cloth, platform) == Approx(platform.thickness).margin(1e-6));
+}
+
+TEST_CASE("a contact whose constraint pulls is released", "[contact]") {
+  // A sheet resting on the floor, one edge pinned and then lifted: the lifted side leaves the
+  // floor. Held by its contact constraints it could not (they keep the normal velocity 0).
+  PlaneObstacle floor;
+  auto cloth = sheetAbove(12, 0.4, 0.01, Vector3::UnitY(), 0.5, floor);
+  for (int frame = 0; frame < 10; ++frame) cloth->advance(1.0 / 30.0);
+  const Index n = 12;
+  for (Index i = 0; i < n; ++i) {
+    ParticleConstraint pin;
+    pin.particle = i;  // the v = 0 edge
+    pin.anchor = particle(cloth->state().positions, i);
+    pin.anchorVelocity = Vector3(0.0, 0.6, 0.0);
+    cloth->addConstraint(pin);
+  }
+  for (int frame = 0; frame < 15; ++frame) REQUIRE(!cloth->advance(1.0 / 30.0).failed);
+  // The second row, next to the lifted edge, has left the floor with it.
+  double secondRow = 0.0;
+  for (Index i = n; i < 2 * n; ++i) secondRow += particle(cloth->state().positions, i).y() / n;
+  CHECK(secondRow > 0.15);
+  CHECK(lowestDistance(*cloth, floor) > 0.0);
+}
+
+TEST_CASE("friction holds a sheet below the friction angle and lets it slide above",
+          "[contact][friction]") {
+  // Slope 20 degrees: tan = 0.36. With mu = 0.6 the sheet holds (it may creep at the documented
+  // rate, far below sliding); with mu = 0.2 it slides, accelerating at about g (sin - mu cos).
+  const double slope = 20.0 * M_PI / 180.0;
+  const Vector3 normal(-std::sin(slope), std::cos(slope), 0.0);
+  const Vector3 downhill = Vector3(-std::cos(slope), -std::sin(slope), 0.0);
+  auto travel = [&](double friction) {
+    PlaneObstacle plane;
+    auto cloth = sheetAbove(10, 0.3, 0.01, normal, 1.0, plane);
+    for (int frame = 0; frame < 10; ++frame) cloth->advance(1.0 / 30.0);  // settle, held
+    plane.friction = friction;
+    const Vector3 before = centre(*cloth);
+    for (int frame = 0; frame < 30; ++frame) REQUIRE(!cloth->advance(1.0 / 30.0).failed);
+    return (centre(*cloth) - before).dot(downhill);
+  };
+  const double held = travel(0.6);
+  const double sliding = travel(0.2);
+  // One second of sliding at g (sin - mu cos) = 1.51 m/s^2 from rest covers 0.75 m.
+  const double expected = 0.5 * 9.81 * (std::sin(slope) - 0.2 * std::cos(slope));
+  WARN("downhill travel in 1 s: held " << held << " m, sliding " << sliding << " m (Coulomb "
+       << expected << " m)");
+  CHECK(sliding == Approx(expected).epsilon(0.15));
+  CHECK(std::abs(held) < 0.01 * expected);
+}
+
+TEST_CASE("the floor receives the sheet's weight as impulses", "[contact][coupling]") {
+  PlaneObstacle floor;
+  auto cloth = sheetAbove(12, 0.4, 0.01, Vector3::UnitY(), 0.5, floor);
+  for (int frame = 0; frame < 20; ++frame) cloth->advance(1.0 / 30.0);
+  floor.impulse.setZero();
+  const int frames = 30;
+  for (int frame = 0; frame < frames; ++frame) cloth->advance(1.0 / 30.0);
+  const Vector3 force = floor.impulse / (frames / 30.0);
+  const double weight = totalMass(*cloth) * 9.81;
+  CHECK(force.y() == Approx(-weight).epsilon(0.02));
+  CHECK(std::abs(force.x()) < 1e-3 * weight);
+}
