@@ -183,23 +183,36 @@ TEST_CASE("without self-contact the pleat passes through itself (the check can f
 
 TEST_CASE("a dynamic box lying in a hammock is held up by the cloth (two-way coupling)",
           "[contact][coupling][scene]") {
-  auto finalHeight = [](bool coupled) {
+  struct Held {
+    double lowest = 1e9;     // m, the box's lowest height over the last second
+    double meanSpeed = 0.0;  // m/s, its mean speed over the last second
+    int failedFrames = 0;
+  };
+  auto hold = [](bool coupled) {
     samples::SceneOptions options = contactOptions(24);
     options.coupled = coupled;
     engine::Scene scene = samples::buildHammock(options);
-    const Watch watch = runWatching(scene, 90, false);
-    CHECK(watch.failedFrames == 0);
-    CHECK(watch.nonFinite == 0);
     const int box = scene.world->findBody("box");
-    return std::make_pair(scene.world->poseOf(box).position.y(),
-                          scene.world->body(box).getLinearVelocity().length());
+    Held held;
+    const Watch watch = runWatching(scene, 90, false, [&](int frame) {
+      if (frame < 60) return;
+      held.lowest = std::min(held.lowest, scene.world->poseOf(box).position.y());
+      held.meanSpeed += scene.world->body(box).getLinearVelocity().length() / 30.0;
+    });
+    held.failedFrames = watch.failedFrames;
+    CHECK(watch.nonFinite == 0);
+    return held;
   };
-  const auto [heldHeight, heldSpeed] = finalHeight(true);
-  CHECK(heldHeight > 0.6);  // the hammock is at 1 m; it sags under the box but holds it
-  CHECK(heldSpeed < 0.05);
-  const auto [fallenHeight, fallenSpeed] = finalHeight(false);
-  (void)fallenSpeed;
-  CHECK(fallenHeight < 0.2);  // unpushed, the box goes through to the ground
+  // Coupled, the box sinks into the hammock (at 1 m) and stays there, bouncing a little: the
+  // coupling is explicit at the cloth's step rate (README, "Contact").
+  const Held coupled = hold(true);
+  CHECK(coupled.failedFrames == 0);
+  CHECK(coupled.lowest > 0.8);
+  CHECK(coupled.meanSpeed < 0.2);
+  // Unpushed, the box goes through to the ground, tearing the cloth's steps (refused, not
+  // written) on the way.
+  const Held uncoupled = hold(false);
+  CHECK(uncoupled.lowest < 0.2);
 }
 
 TEST_CASE("a run with contact is deterministic, on any thread count", "[contact][determinism]") {

@@ -301,7 +301,11 @@ TEST_CASE("the cloth's impulses move coupled dynamic bodies only", "[physics_wor
 
   CHECK((toEigen(world.body(coupled).getLinearVelocity()) - impulse / mass).norm() < 1e-5);
   CHECK(world.body(coupled).getAngularVelocity().length() < 1e-5);  // pushed at its centre
-  CHECK((world.poseOf(coupled).position - period * impulse / mass).norm() < 1e-5);
+  // The impulse is spread evenly over the frame's n substeps, as the cloth gave it: 1/n before
+  // each, so the body covers (n + 1) / (2 n) of what one impulse at the start would give.
+  const int substeps = static_cast<int>(std::ceil(period / world.maxSubStep() - 1e-9));
+  const double share = (substeps + 1.0) / (2.0 * substeps);
+  CHECK((world.poseOf(coupled).position - share * period * impulse / mass).norm() < 1e-5);
   CHECK(world.body(uncoupled).getLinearVelocity().length() == 0.0);
   CHECK(world.poseOf(uncoupled).position == Vector3(2.0, 0.0, 0.0));
   CHECK((world.poseOf(paddle).position - path(period).position).norm() < 1e-15);

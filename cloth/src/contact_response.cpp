@@ -12,8 +12,10 @@ struct SpringCoefficients {
 SpringCoefficients coefficientsOf(const ContactSpring& spring, const ContactSettings& settings,
                                   double stepSize, const std::vector<double>& masses) {
   const double mass = effectiveMass(spring, masses);
-  const double stiffness =
-      spring.stiff ? settings.springStiffness * mass / (stepSize * stepSize) : 0.0;
+  const double scale = spring.obstacle >= 0 && !spring.pushesObstacle
+                           ? settings.edgeSpringStiffness
+                           : settings.springStiffness;
+  const double stiffness = spring.stiff ? scale * mass / (stepSize * stepSize) : 0.0;
   return {stiffness, settings.springDamping * mass / stepSize};
 }
 

@@ -5,6 +5,15 @@
 
 namespace largesteps::cloth {
 
+namespace {
+
+// The gap y restores (see buildCorrection).
+double correctionTarget(const ContactSpring& spring) {
+  return spring.obstacle >= 0 ? 0.0 : spring.rest;
+}
+
+}  // namespace
+
 void ContactStage::resize(Index particleCount) {
   if (static_cast<Index>(inContact_.size()) == particleCount)
     return;
@@ -44,7 +53,7 @@ void ContactStage::detect(const StepInputs& inputs, const ContactSettings& setti
   for (const ObstacleContact& contact : found_)
     nearObstacle_[contact.particle] = 1;
   std::erase_if(releasedList_, [&](Index p) {
-    if (nearObstacle_[p])
+    if (released_[p] && nearObstacle_[p])
       return false;
     released_[p] = 0;
     return true;
@@ -82,22 +91,25 @@ void ContactStage::collectContacts() {
 
 void ContactStage::buildCorrection(const StepInputs& inputs, const ContactSettings& settings) {
   (void)settings;
-  // y of the springs: each stiff spring short of its rest gap moves its particles apart along
+  // y of the springs: each stiff spring short of its target moves its particles apart along
   // its normal, shared by mass (w_k m / m_k of the shortfall), so the gap would close exactly;
-  // a particle in several springs takes the average.
+  // a particle in several springs takes the average. A cloth-cloth spring's target is its rest
+  // gap. An obstacle-edge spring's is touching (gap 0): the rest of the way is its force, since
+  // a y there holds the edge's particles in place while gravity keeps pulling their velocities
+  // down (a sheet at rest on a box's rim kept 0.1 m/s in its velocities).
   correction_.setZero();
   std::fill(springCount_.begin(), springCount_.end(), 0);
   for (const ContactSpring& spring : springs_) {
-    if (!spring.stiff || spring.gap >= spring.rest)
+    if (!spring.stiff || spring.gap >= correctionTarget(spring))
       continue;
     for (int k = 0; k < spring.count; ++k)
       ++springCount_[spring.particles[k]];
   }
   for (const ContactSpring& spring : springs_) {
-    if (!spring.stiff || spring.gap >= spring.rest)
+    if (!spring.stiff || spring.gap >= correctionTarget(spring))
       continue;
     const double mass = effectiveMass(spring, inputs.masses);
-    const double shortfall = spring.rest - spring.gap;
+    const double shortfall = correctionTarget(spring) - spring.gap;
     for (int k = 0; k < spring.count; ++k) {
       const Index p = spring.particles[k];
       particle(correction_, p) += (spring.weights[k] * mass / inputs.masses[p] * shortfall /
@@ -225,10 +237,10 @@ void ContactStage::accept(const StepInputs& inputs, const ContactSettings& setti
     wasContact_[p] = 1;
     lastContacts_.push_back(p);
     lastNormalForce_[p] = pushing / h;
-    if (normalImpulse < 0.0 && !released_[p]) {
-      released_[p] = 1;
+    // Released when it pulled; a contact that pushed (one check() added, say) is held again.
+    if (normalImpulse < 0.0 && !released_[p])
       releasedList_.push_back(p);
-    }
+    released_[p] = normalImpulse < 0.0 ? 1 : 0;
     Vector3 friction = Vector3::Zero();  // impulse on the particle, N s
     const Vector3 relative = particle(candidate.velocities, p) - contact.surfaceVelocity;
     if (sticking_[k]) {
@@ -271,6 +283,8 @@ void ContactStage::accept(const StepInputs& inputs, const ContactSettings& setti
       obstacles_->addImpulse(spring.obstacle, point, -(h * force) * spring.normal);
     }
   }
+  if (obstacles_ != nullptr)
+    obstacles_->endStep(candidate.time);
   sideReference_ = start.positions;
 }
 

@@ -619,8 +619,6 @@ void PhysicsWorld::endFrame(double time, double duration) {
       body.rigidBody->activate(true);
     }
   }
-  obstacles_->applyImpulses();
-
   // Substeps of equal length h <= maxSubStep_ driven one at a time: Bullet's own fixed-step
   // mode (stepSimulation(T, max, fixed)) keeps the remainder of T that is not a whole number of
   // substeps for the next call, so the bodies would not be at time + T when the frame ends.
@@ -629,6 +627,10 @@ void PhysicsWorld::endFrame(double time, double duration) {
   const double substep = duration / substeps;
   for (int k = 1; k <= substeps; ++k) {
     const double substepEnd = k == substeps ? time + duration : time + k * substep;
+    // The cloth's impulses spread evenly over the frame, as the cloth gave them, so that the
+    // body's path through the frame is the one the cloth saw (one impulse at the start would
+    // lift a resting box by g T^2 / 2 every frame and make it lose its contacts).
+    obstacles_->applyImpulses(1.0 / substeps);
     for (Body& body : bodies_) {
       if (body.motion != Motion::Kinematic)
         continue;
@@ -637,6 +639,7 @@ void PhysicsWorld::endFrame(double time, double duration) {
     }
     world_->stepSimulation(static_cast<btScalar>(substep), 0);
   }
+  obstacles_->clearImpulses();
   time_ = time + duration;
   inFrame_ = false;
 }

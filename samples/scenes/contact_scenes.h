@@ -27,7 +27,7 @@ engine::Scene buildSweep(const SceneOptions& options);
 // A 0.3 m sheet lying on a box tilted by options.slopeDegrees, friction options.friction
 // (default 0.5: a friction angle of 26.6 degrees).
 engine::Scene buildSlope(const SceneOptions& options);
-// A sheet pinned at its four corners with a 0.5 kg dynamic box dropped onto its middle;
+// A sheet pinned at its four corners with a 1 kg dynamic box (20 x 10 x 20 cm) dropped onto its middle;
 // options.coupled false leaves the box unpushed by the cloth.
 engine::Scene buildHammock(const SceneOptions& options);
 

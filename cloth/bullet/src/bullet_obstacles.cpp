@@ -51,16 +51,23 @@ void BulletObstacles::beginFrame(double time) {
   }
 }
 
-void BulletObstacles::applyImpulses() {
+void BulletObstacles::applyImpulses(double share) {
   for (auto& obstacle : impl_->obstacles) {
     const bool gathered =
         obstacle.linearImpulse.squaredNorm() > 0.0 || obstacle.angularImpulse.squaredNorm() > 0.0;
     if (gathered && obstacle.properties.coupled && obstacle.body != nullptr &&
         obstacle.body->getInvMass() > 0.0f) {
-      obstacle.body->applyCentralImpulse(detail::toBullet(obstacle.linearImpulse));
-      obstacle.body->applyTorqueImpulse(detail::toBullet(obstacle.angularImpulse));
+      obstacle.body->applyCentralImpulse(detail::toBullet(share * obstacle.linearImpulse));
+      obstacle.body->applyTorqueImpulse(detail::toBullet(share * obstacle.angularImpulse));
       obstacle.body->activate(true);
     }
+  }
+  if (share >= 1.0)
+    clearImpulses();
+}
+
+void BulletObstacles::clearImpulses() {
+  for (auto& obstacle : impl_->obstacles) {
     obstacle.linearImpulse = Vector3::Zero();
     obstacle.angularImpulse = Vector3::Zero();
   }
@@ -309,6 +316,37 @@ void BulletObstacles::addImpulse(int obstacle, const cloth::Vector3& point,
   auto& target = impl_->obstacles[static_cast<std::size_t>(obstacle)];
   target.linearImpulse += impulse;
   target.angularImpulse += (point - target.framePose.translation).cross(impulse);
+  target.stepLinearImpulse += impulse;
+  target.stepAngularImpulse += (point - target.segmentPose.translation).cross(impulse);
+}
+
+void BulletObstacles::endStep(double time) {
+  for (auto& obstacle : impl_->obstacles) {
+    btRigidBody* body = obstacle.body;
+    if (body == nullptr || !(body->getInvMass() > 0.0f))
+      continue;
+    // The body moves on from where it is now.
+    obstacle.segmentPose = impl_->poseAt(obstacle, time);
+    const double elapsed = time - obstacle.segmentTime;
+    obstacle.segmentTime = time;
+    // The velocity at the end of the step, and the change over it.
+    Vector3 change = elapsed * detail::fromBullet(body->getGravity());
+    if (obstacle.properties.coupled)
+      change += double(body->getInvMass()) * obstacle.stepLinearImpulse;
+    obstacle.segmentVelocity += change;
+    // The cloth holds its contacts to the body's velocity over a whole step, while the body
+    // accelerates through it: the next step uses the predicted mean, the end velocity plus half
+    // this step's change (a predictor that keeps the staggered coupling from pumping energy
+    // into a box bouncing on stiff cloth).
+    obstacle.linearVelocity = obstacle.segmentVelocity + 0.5 * change;
+    if (obstacle.properties.coupled) {
+      const btMatrix3x3& inverseInertia = body->getInvInertiaTensorWorld();
+      obstacle.angularVelocity +=
+          detail::fromBullet(inverseInertia * detail::toBullet(obstacle.stepAngularImpulse));
+    }
+    obstacle.stepLinearImpulse = Vector3::Zero();
+    obstacle.stepAngularImpulse = Vector3::Zero();
+  }
 }
 
 }  // namespace largesteps::bullet

@@ -42,8 +42,14 @@ void BulletObstacles::Impl::record(Obstacle& obstacle) const {
     obstacle.linearVelocity = detail::fromBullet(obstacle.body->getLinearVelocity());
     obstacle.angularVelocity = detail::fromBullet(obstacle.body->getAngularVelocity());
   }
-  obstacle.moving =
-      obstacle.linearVelocity.squaredNorm() > 0.0 || obstacle.angularVelocity.squaredNorm() > 0.0;
+  obstacle.segmentPose = obstacle.framePose;
+  obstacle.segmentVelocity = obstacle.linearVelocity;
+  obstacle.segmentTime = frameTime;
+  obstacle.stepLinearImpulse = Vector3::Zero();
+  obstacle.stepAngularImpulse = Vector3::Zero();
+  obstacle.moving = obstacle.linearVelocity.squaredNorm() > 0.0 ||
+                    obstacle.angularVelocity.squaredNorm() > 0.0 ||
+                    (obstacle.body != nullptr && obstacle.body->getInvMass() > 0.0f);
   // The shape may have been rescaled or edited since the last frame.
   obstacle.parts.clear();
   detail::collectParts(obstacle.object->getCollisionShape(), Pose{}, obstacle.parts);
@@ -61,8 +67,8 @@ const BulletObstacles::Impl::Obstacle& BulletObstacles::Impl::checked(int obstac
 }
 
 Pose BulletObstacles::Impl::poseAt(const Obstacle& obstacle, double time) const {
-  const double elapsed = time - frameTime;
-  Pose pose = obstacle.framePose;
+  const double elapsed = time - obstacle.segmentTime;
+  Pose pose = obstacle.segmentPose;
   pose.translation += elapsed * obstacle.linearVelocity;
   const double rate = obstacle.angularVelocity.norm();
   if (rate > 0.0 && elapsed != 0.0) {
@@ -306,6 +312,9 @@ void BulletObstacles::Impl::edgeSpring(const Placed& placed, const Vector& posit
       best.surface.normal.dot(placed.surfaceVelocity(best.surface.point));
   spring.obstacle = placed.index;
   spring.stiff = true;
+  const Obstacle& owner = *placed.obstacle;
+  spring.pushesObstacle =
+      owner.properties.coupled && owner.body != nullptr && owner.body->getInvMass() > 0.0f;
   springs.push_back(spring);
 }
 

@@ -57,8 +57,17 @@ struct BulletObstacles::Impl {
     std::vector<detail::ShapePart> parts;
     bool hasSegmentParts = false;
     Pose framePose;                             // at frameTime; origin = centre of mass of a body
+    // The body moves from segmentPose at segmentTime along these velocities: from the frame
+    // start, until a dynamic body's velocities change at the end of a cloth step.
+    Pose segmentPose;
+    double segmentTime = 0.0;
     Vector3 linearVelocity = Vector3::Zero();   // m/s
     Vector3 angularVelocity = Vector3::Zero();  // rad/s, world frame
+    // A coupled dynamic body's velocity at segmentTime; linearVelocity is the predicted mean
+    // over the next step: this plus half the last step's change.
+    Vector3 segmentVelocity = Vector3::Zero();
+    Vector3 stepLinearImpulse = Vector3::Zero();   // N s, since the last endStep
+    Vector3 stepAngularImpulse = Vector3::Zero();  // N m s, about the segment's centre
     bool moving = false;
     Vector3 linearImpulse = Vector3::Zero();   // N s
     Vector3 angularImpulse = Vector3::Zero();  // N m s, about the frame-start centre
@@ -104,7 +113,7 @@ struct BulletObstacles::Impl {
 
   const Obstacle& checked(int obstacle) const;
 
-  // The recorded pose moved along the recorded velocities for time - frameTime.
+  // The segment's pose moved along the current velocities for time - segmentTime.
   Pose poseAt(const Obstacle& obstacle, double time) const;
 
   void place(int index, double time, Placed& placed) const;

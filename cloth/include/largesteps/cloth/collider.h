@@ -44,6 +44,11 @@ class ObstacleCollider {
   // The cloth's impulse on an obstacle (N s) at a world point, gathered until the owner applies
   // them to the dynamic bodies that are coupled.
   virtual void addImpulse(int obstacle, const Vector3& point, const Vector3& impulse) = 0;
+
+  // An accepted step ended at `time`: the impulses added since the last call act on the bodies
+  // now, for the rest of the frame (a back end with dynamic bodies changes their velocities, so
+  // the cloth's next steps see the body respond; none by default).
+  virtual void endStep(double time) { (void)time; }
 };
 
 // Candidate pairs of triangles for cloth-cloth contact from a hierarchy over the cloth's

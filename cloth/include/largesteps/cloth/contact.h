@@ -40,6 +40,9 @@ struct ContactSpring {
   double rest = 0.0;  // the thickness to keep, m
   double obstacleNormalVelocity = 0.0;  // n . (velocity of p), m/s; 0 for cloth-cloth
   int obstacle = -1;                    // body index for an obstacle spring, -1 for cloth-cloth
+  // An obstacle spring on a body the cloth pushes back (dynamic, coupled): it takes the softer
+  // cloth-cloth stiffness, since its force goes to the body explicitly, once a step.
+  bool pushesObstacle = false;
   // false: damping only (a pair the continuous test caught crossing in a rejected attempt,
   // still farther apart than `rest`: only its approach is stopped).
   bool stiff = true;
@@ -56,7 +59,16 @@ struct ContactSettings {
   // Spring stiffness and damping as dimensionless multiples of the pair's effective mass m:
   // k = stiffness m / h^2 (N/m) and c = damping m / h (N s/m) for a step h. With damping 10,
   // one step removes ten elevenths of the pair's approach speed: the paper's strong damping.
+  // The position correction y closes a spring's shortfall (contact_stage.h), so the stiffness
+  // only has to hold what is left; a stiffer spring, whose force grows like 1/h^2, hands a
+  // dynamic body impulses that grow like 1/h on small steps.
   double springStiffness = 1.0;
+  // The same for the springs of obstacle edges, which carry the cloth hanging over a sharp
+  // rim without a y (contact_stage.h): stiffness 10 lets one give way by g h^2 / 10 under its
+  // share of weight (1 mm at 30 fps), within an obstacle's thickness. Not for bodies the cloth
+  // pushes: a stiff spring's reaction, handed to a 1 kg box once a step, threw it out of the
+  // hammock scene.
+  double edgeSpringStiffness = 10.0;
   double springDamping = 10.0;
   // A contact is found when the particle is within this multiple of the obstacle's thickness,
   // so a particle resting on the surface does not flicker in and out of contact.

@@ -73,11 +73,13 @@ class BulletObstacles final : public cloth::ObstacleCollider {
   // body's transform), and surface velocities are v + w x (point - centre). Also re-reads the
   // shapes, so a shape rescaled between frames is seen.
   void beginFrame(double time);
-  // Applies the gathered impulses to the coupled dynamic rigid bodies (inverse mass > 0) with
-  // applyCentralImpulse and applyTorqueImpulse (the angular impulse about the centre of mass
-  // at the frame start), wakes them, and clears every obstacle's sums; call before stepping
-  // the world.
-  void applyImpulses();
+  // Applies `share` (0..1] of the gathered impulses to the coupled dynamic rigid bodies
+  // (inverse mass > 0) with applyCentralImpulse and applyTorqueImpulse (the angular impulse
+  // about the centre of mass at the frame start) and wakes them. A world stepping the frame in
+  // n substeps applies 1/n before each, then clears; share 1 applies and clears at once.
+  void applyImpulses(double share = 1.0);
+  // Forgets the gathered impulses.
+  void clearImpulses();
   // The impulses gathered since the last applyImpulses (N s), summed per obstacle, for tests.
   cloth::Vector3 gatheredImpulse(int obstacle) const;
 
@@ -108,6 +110,11 @@ class BulletObstacles final : public cloth::ObstacleCollider {
   int countPenetrations(const cloth::Vector& positions, double time) override;
   void addImpulse(int obstacle, const cloth::Vector3& point,
                   const cloth::Vector3& impulse) override;
+  // Two-way coupling within the frame: a coupled dynamic body's velocities take the impulses of
+  // the step (J / m and I^-1 (r x J)) and gravity over it, and the body moves on from where it
+  // is along them. Coupling at the cloth's step rate rather than once a frame keeps a heavy box
+  // on stiff cloth from bouncing; Bullet still steps the body over the whole frame with the sum.
+  void endStep(double time) override;
 
  private:
   struct Impl;
