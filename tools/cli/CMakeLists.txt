@@ -5,6 +5,7 @@ add_executable(largesteps
   arguments.cpp
   bench_command.cpp
   bench_measures.cpp
+  contact_bench.cpp
   tolerance_command.cpp
   run_command.cpp
   scene_options.cpp

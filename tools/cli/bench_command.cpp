@@ -15,6 +15,7 @@
 
 #include "bench_measures.h"
 #include "commands.h"
+#include "contact_bench.h"
 #include "largesteps/cloth/parallel.h"
 #include "largesteps/engine/run_statistics.h"
 #include "scene_options.h"
@@ -59,6 +60,12 @@ struct BenchOptions {
   double strainBound = 0.01;
   bool eigen = false;
   std::string jsonPath = "output/bench.json";
+  // The contact scenes (contact_bench.h): resolutions, frames, and whether to skip the
+  // solver comparison and run them alone.
+  std::vector<int> contactResolutions;
+  int contactFrames = 60;
+  bool contactOnly = false;
+  bool contact = true;
 };
 
 BenchRun benchOne(const BenchOptions& bench, int resolution, const Solver& solver) {
@@ -137,6 +144,14 @@ BenchOptions parseBenchOptions(const std::vector<std::string>& list) {
       bench.threads = arguments.wholeNumber(flag, 0, 256);
     } else if (flag == "--strain-bound") {
       bench.strainBound = arguments.number(flag, 1e-9, 100.0);
+    } else if (flag == "--contact-res") {
+      bench.contactResolutions.push_back(arguments.wholeNumber(flag, 3, 256));
+    } else if (flag == "--contact-frames") {
+      bench.contactFrames = arguments.wholeNumber(flag, 1, 9999);
+    } else if (flag == "--contact-only") {
+      bench.contactOnly = true;
+    } else if (flag == "--no-contact") {
+      bench.contact = false;
     } else if (flag == "--eigen") {
       bench.eigen = true;
     } else if (flag == "--preconditioner" || flag == "--stopping" || flag == "--paper-solver") {
@@ -149,6 +164,7 @@ BenchOptions parseBenchOptions(const std::vector<std::string>& list) {
     arguments.fail("--integrator: the bench times the implicit integrator's solvers only");
   }
   if (bench.resolutions.empty()) bench.resolutions = {16, 32, 64, 128};
+  if (bench.contactResolutions.empty()) bench.contactResolutions = {32, 64, 128};
   return bench;
 }
 
@@ -176,6 +192,17 @@ int benchCommand(const std::vector<std::string>& list) {
   std::vector<Solver> solvers = {paper, multigrid};
   if (threads > 1) solvers.push_back(parallel);
 
+  if (bench.contactOnly) {
+    nlohmann::json json;
+    json["contact_runs"] = nlohmann::json::array();
+    const bool good = runContactBench(bench.scene, bench.contactResolutions, bench.contactFrames,
+                                      json["contact_runs"]);
+    std::ofstream file(bench.jsonPath);
+    file << json.dump(2) << "\n";
+    if (!file) throw std::runtime_error("cannot write " + bench.jsonPath);
+    std::printf("wrote %s\n", bench.jsonPath.c_str());
+    return good ? 0 : 1;
+  }
   const int checkEvery = std::max(1, bench.frames / 3);
   std::printf("largesteps bench: hanging-sheet, %d frames at %g fps; N = %d threads for the "
               "parallel run (%d on this machine; none when N = 1)\n",
@@ -374,6 +401,12 @@ int benchCommand(const std::vector<std::string>& list) {
       entry["dv_checks"].push_back(check);
     }
     json["runs"].push_back(entry);
+  }
+  if (bench.contact) {
+    json["contact_runs"] = nlohmann::json::array();
+    anyFailed = !runContactBench(bench.scene, bench.contactResolutions, bench.contactFrames,
+                                 json["contact_runs"]) ||
+                anyFailed;
   }
   std::ofstream file(bench.jsonPath);
   if (!file) throw std::runtime_error("cannot write " + bench.jsonPath);
