@@ -76,6 +76,7 @@ void ContactStage::detect(const StepInputs& inputs, const ContactSettings& setti
                              settings.thickness, selfSprings_);
   }
   forced_.clear();
+  unreleased_.clear();
   crossingSprings_.clear();
 }
 
@@ -89,8 +90,7 @@ void ContactStage::collectContacts() {
     inContact_[p] = static_cast<char>(inContact_[p] | userConstrained_[p]);
 }
 
-void ContactStage::buildCorrection(const StepInputs& inputs, const ContactSettings& settings) {
-  (void)settings;
+void ContactStage::buildCorrection(const StepInputs& inputs) {
   // y of the springs: each stiff spring short of its target moves its particles apart along
   // its normal, shared by mass (w_k m / m_k of the shortfall), so the gap would close exactly;
   // a particle in several springs takes the average. A cloth-cloth spring's target is its rest
@@ -179,7 +179,7 @@ StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettin
     friction_.push_back(stick ? FrictionTerm{}
                               : slidingFriction(contact, normalForce, slip, direction));
   }
-  buildCorrection(inputs, settings);
+  buildCorrection(inputs);
 
   terms_.settings = &settings;
   terms_.springs = &springs_;
@@ -201,8 +201,20 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
     const int edgesThrough =
         obstacles_->checkStep(inputs.asset, start.positions, candidate.positions, start.time,
                               stepSize, inContact_, entering_);
+    // A particle released this step that came back within the thickness but stayed outside
+    // the shape is fine as it is: it is held again from the next step, without a re-solve of
+    // this one (such particles caused most of the fold scene's re-solves, and one in ten
+    // steps of a drape). Not on a body the cloth pushes: there the re-solve carries the load
+    // that keeps the explicit coupling calm (the hammock's box was thrown without it).
+    std::erase_if(entering_, [&](const ObstacleContact& contact) {
+      if (!released_[contact.particle] || contact.endDistance < 0.0 || contact.pushesObstacle)
+        return false;
+      unreleased_.push_back(contact.particle);
+      return true;
+    });
     if (!entering_.empty() && round < settings.maxContactRounds) {
       forced_.insert(forced_.end(), entering_.begin(), entering_.end());
+      unreleased_.clear();
       return Outcome::NewContacts;
     }
     if (!entering_.empty() || edgesThrough > 0)
@@ -222,6 +234,9 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
 void ContactStage::accept(const StepInputs& inputs, const ContactSettings& settings,
                           const ClothState& start, const ClothState& candidate, double stepSize) {
   const double h = stepSize;
+  for (Index p : unreleased_)
+    released_[p] = 0;
+  unreleased_.clear();
   for (Index p : lastContacts_)
     wasContact_[p] = 0;
   previousContacts_.swap(lastContacts_);

@@ -230,6 +230,7 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
       } else {
         m.bestContact[i] = m.contact(atEnd, particle, last);
       }
+      m.bestContact[i].endDistance = last.distance;
     }
 
     // Edges through the inside. The signed distance changes at most as fast as the position,

@@ -234,6 +234,9 @@ cloth::ObstacleContact BulletObstacles::Impl::contact(const Placed& placed, Inde
   result.thickness = placed.obstacle->properties.thickness;
   result.friction = static_cast<double>(placed.obstacle->object->getFriction());
   result.obstacle = placed.index;
+  const Obstacle& owner = *placed.obstacle;
+  result.pushesObstacle =
+      owner.properties.coupled && owner.body != nullptr && owner.body->getInvMass() > 0.0f;
   return result;
 }
 
@@ -312,9 +315,10 @@ void BulletObstacles::Impl::edgeSpring(const Placed& placed, const Vector& posit
       best.surface.normal.dot(placed.surfaceVelocity(best.surface.point));
   spring.obstacle = placed.index;
   spring.stiff = true;
-  const Obstacle& owner = *placed.obstacle;
+  const Obstacle& springOwner = *placed.obstacle;
   spring.pushesObstacle =
-      owner.properties.coupled && owner.body != nullptr && owner.body->getInvMass() > 0.0f;
+      springOwner.properties.coupled && springOwner.body != nullptr &&
+      springOwner.body->getInvMass() > 0.0f;
   springs.push_back(spring);
 }
 

@@ -20,9 +20,12 @@ struct ObstacleContact {
   Vector3 point = Vector3::Zero();          // closest point of the obstacle's surface, m
   Vector3 surfaceVelocity = Vector3::Zero();  // of the obstacle at `point`, m/s
   double distance = 0.0;   // signed distance of the particle from the surface, m (< 0 inside)
+  // From ObstacleCollider::checkStep: the signed distance at the end of the candidate step, m.
+  double endDistance = 0.0;
   double thickness = 0.0;  // the obstacle's collision margin, m: where the particle is held
   double friction = 0.0;   // Coulomb coefficient (dimensionless)
   int obstacle = -1;       // the back end's index of the body, for the impulses it gets back
+  bool pushesObstacle = false;  // the body is dynamic and coupled: the cloth pushes it back
 };
 
 // A spring along a fixed unit normal n acting on up to four particles with weights w_k:

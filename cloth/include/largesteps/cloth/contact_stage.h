@@ -66,7 +66,7 @@ class ContactStage {
  private:
   void resize(Index particleCount);
   void collectContacts();
-  void buildCorrection(const StepInputs& inputs, const ContactSettings& settings);
+  void buildCorrection(const StepInputs& inputs);
 
   ObstacleCollider* obstacles_ = nullptr;
   std::unique_ptr<TriangleHierarchy> hierarchy_;
@@ -86,6 +86,7 @@ class ContactStage {
   std::vector<ContactSpring> edgeSprings_, selfSprings_;
   std::vector<std::pair<Index, Index>> trianglePairs_;
   std::vector<Index> releasedList_, lastContacts_, previousContacts_;
+  std::vector<Index> unreleased_;  // released particles check() saw come back, held from next step
   // Added by check for the retries of the same step.
   std::vector<ObstacleContact> forced_, entering_;
   std::vector<ContactSpring> crossingSprings_;
