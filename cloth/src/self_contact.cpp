@@ -385,6 +385,21 @@ Vector3 crossingNormal(const Vector3& planeNormal, const Vector3& offset,
   return orientedNormal(planeNormal, side, offset.norm() > 0.0 ? offset : Vector3(-relativeMotion));
 }
 
+// The damping-only spring a crossing pair gets for the retry of its step, at its start.
+ContactSpring dampingSpring(const std::array<Index, 4>& particles,
+                            const std::array<double, 4>& weights, const Vector3& normal,
+                            const Vector3& offset, double thickness) {
+  ContactSpring spring;
+  spring.particles = particles;
+  spring.weights = weights;
+  spring.count = 4;
+  spring.normal = normal;
+  spring.gap = normal.dot(offset);
+  spring.rest = thickness;
+  spring.stiff = false;
+  return spring;
+}
+
 }  // namespace
 
 void SelfContact::updateTopology(const ClothAsset& asset) {
@@ -564,15 +579,10 @@ int SelfContact::findCrossings(const ClothAsset& asset,
     for (std::size_t k = 0; k < 3; ++k)
       relativeMotion -= w[k] * (motion.end[k + 1] - x[k + 1]);
     const Vector3 offset = x[0] - near.closest;
-    ContactSpring spring;
-    spring.particles = particles;
-    spring.weights = {1.0, -w[0], -w[1], -w[2]};
-    spring.count = 4;
-    spring.normal = crossingNormal((x[2] - x[1]).cross(x[3] - x[1]), offset, relativeMotion);
-    spring.gap = spring.normal.dot(offset);
-    spring.rest = thickness;
-    spring.stiff = false;
-    crossings.push_back(spring);
+    crossings.push_back(dampingSpring(particles, {1.0, -w[0], -w[1], -w[2]},
+                                      crossingNormal((x[2] - x[1]).cross(x[3] - x[1]), offset,
+                                                     relativeMotion),
+                                      offset, thickness));
     ++count;
   }
 
@@ -588,15 +598,9 @@ int SelfContact::findCrossings(const ClothAsset& asset,
     for (std::size_t k = 0; k < 4; ++k)
       relativeMotion += weights[k] * (motion.end[k] - x[k]);
     const Vector3 offset = near.onFirst - near.onSecond;
-    ContactSpring spring;
-    spring.particles = edges;
-    spring.weights = weights;
-    spring.count = 4;
-    spring.normal = crossingNormal((x[1] - x[0]).cross(x[3] - x[2]), offset, relativeMotion);
-    spring.gap = spring.normal.dot(offset);
-    spring.rest = thickness;
-    spring.stiff = false;
-    crossings.push_back(spring);
+    crossings.push_back(dampingSpring(
+        edges, weights, crossingNormal((x[1] - x[0]).cross(x[3] - x[2]), offset, relativeMotion),
+        offset, thickness));
     ++count;
   }
   return count;
