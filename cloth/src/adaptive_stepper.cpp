@@ -96,6 +96,7 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     step.stepSize = h;
     step.msCollide = pendingCollideMs;
     pendingCollideMs = 0.0;
+    const StretchMeasure* reference = &before_;
     if (contacts != nullptr) {
       double inputsMs = 0.0;
       StepInputs attempt = [&] {
@@ -104,13 +105,24 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
       }();
       step.msCollide += inputsMs;
       integrator.step(attempt, state, h, candidate_, step);
+      // The position correction y is a deliberate displacement (contacts put back at the
+      // thickness, close pairs pushed apart), not a sign of instability, and it does not shrink
+      // with the step: halving for it only drove contact scenes to the smallest step. The
+      // change is measured from x0 + y, so it is what the step itself did. Not while the cloth
+      // pushes a dynamic body: the small steps the full check asks for there are what keeps
+      // the explicit coupling stable (the hammock's box was thrown without them).
+      if (!contacts->pushesBodies() && attempt.positionCorrection.squaredNorm() > 0.0) {
+        corrected_ = state.positions + attempt.positionCorrection;
+        correctedStretch_.measure(inputs.asset, corrected_);
+        reference = &correctedStretch_;
+      }
     } else {
       integrator.step(inputs, state, h, candidate_, step);
     }
     const bool finite = allFinite(candidate_);
     if (finite) {
       after_.measure(inputs.asset, candidate_.positions);
-      step.maxStretchChange = after_.maxChangeFrom(before_);
+      step.maxStretchChange = after_.maxChangeFrom(*reference);
     }
     const bool atFloor = h <= floor * (1.0 + 1e-12);
     if (!finite) {

@@ -180,6 +180,11 @@ StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettin
                               : slidingFriction(contact, normalForce, slip, direction));
   }
   buildCorrection(inputs);
+  pushesBodies_ =
+      std::any_of(contacts_.begin(), contacts_.end(),
+                  [](const ObstacleContact& contact) { return contact.pushesObstacle; }) ||
+      std::any_of(edgeSprings_.begin(), edgeSprings_.end(),
+                  [](const ContactSpring& spring) { return spring.pushesObstacle; });
 
   terms_.settings = &settings;
   terms_.springs = &springs_;

@@ -68,6 +68,8 @@ class AdaptiveStepper {
 
   ClothState candidate_;
   StretchMeasure before_, after_;
+  Vector corrected_;                  // x0 + y of the attempt
+  StretchMeasure correctedStretch_;   // its stretch, what a step with contact is measured from
 };
 
 }  // namespace largesteps::cloth

@@ -60,6 +60,8 @@ class ContactStage {
               const ClothState& candidate, double stepSize);
 
   ContactCounts counts() const;
+  // Whether the last attempt's contacts or springs push a dynamic, coupled body.
+  bool pushesBodies() const { return pushesBodies_; }
   // Particles inside an obstacle's shape (deeper than its thickness); 0 without obstacles.
   int penetrations(const Vector& positions, double time) const;
 
@@ -100,6 +102,7 @@ class ContactStage {
   std::vector<ContactSpring> springs_;
   Vector correction_, impulse_;
   ContactTerms terms_;
+  bool pushesBodies_ = false;
 };
 
 }  // namespace largesteps::cloth
