@@ -209,3 +209,107 @@ TEST_CASE("the floor receives the sheet's weight as impulses", "[contact][coupli
   CHECK(force.y() == Approx(-weight).epsilon(0.02));
   CHECK(std::abs(force.x()) < 1e-3 * weight);
 }
+
+namespace {
+
+// Every pair of triangles sharing no particle: the hierarchy's contract with no culling, so the
+// layered test below needs no collision back end.
+class AllTrianglePairs final : public TriangleHierarchy {
+ public:
+  explicit AllTrianglePairs(const ClothAsset& asset) {
+    for (const TriangleConstants& triangle : asset.triangles())
+      triangles_.push_back(triangle.particles);
+  }
+  void proximityPairs(const Vector&, double, std::vector<std::pair<Index, Index>>& pairs) override {
+    allPairs(pairs);
+  }
+  void sweptPairs(const Vector&, const Vector&, double,
+                  std::vector<std::pair<Index, Index>>& pairs) override {
+    allPairs(pairs);
+  }
+
+ private:
+  void allPairs(std::vector<std::pair<Index, Index>>& pairs) const {
+    pairs.clear();
+    const auto count = static_cast<Index>(triangles_.size());
+    for (Index a = 0; a < count; ++a) {
+      for (Index b = a + 1; b < count; ++b) {
+        bool shared = false;
+        for (Index p : triangles_[a])
+          for (Index q : triangles_[b])
+            shared = shared || p == q;
+        if (!shared)
+          pairs.emplace_back(a, b);
+      }
+    }
+  }
+  std::vector<std::array<Index, 3>> triangles_;
+};
+
+}  // namespace
+
+TEST_CASE("a layer lying on another that lies on the floor rests a thickness above it",
+          "[contact][self]") {
+  // Two 6x6 sheets, one piece each of the same cloth: the lower at the floor's thickness, the
+  // upper dropped from 7 mm above it (pairs closer than 1.5 cloth thickness, 6 mm, in the
+  // initial shape are never paired). Landing, the upper layer sinks within the floor's
+  // detection distance (1.25 x 10 mm) and its particles become floor contacts, but their
+  // cloth-cloth springs must lift them to a thickness (4 mm) above the lower layer: the floor's
+  // own correction alone put them beside it, the layers coplanar, every step a crossing.
+  PlaneObstacle floor;
+  const double size = 0.3;
+  const double cell = size / 5.0;
+  TriangleMesh lower = makeGridSheet(6, size, size, Vector3::Zero(), Vector3::UnitZ());
+  TriangleMesh upper = makeGridSheet(6, size, size, Vector3::Zero(), Vector3::UnitZ());
+  const auto lowerCount = static_cast<Index>(lower.positions.size());
+  for (Vector3& x : lower.positions)
+    x.y() = floor.thickness;
+  for (Vector3& x : upper.positions)
+    x += Vector3(0.5 * cell, floor.thickness + 0.007, 0.5 * cell);  // over triangle interiors
+  TriangleMesh both = lower;
+  both.positions.insert(both.positions.end(), upper.positions.begin(), upper.positions.end());
+  for (auto triangle : upper.triangles) {
+    for (Index& p : triangle)
+      p += lowerCount;
+    both.triangles.push_back(triangle);
+  }
+  both.restCoordinates.insert(both.restCoordinates.end(), upper.restCoordinates.begin(),
+                              upper.restCoordinates.end());
+  REQUIRE(validateMesh(both).empty());
+
+  ClothSettings settings;
+  settings.threads = 1;
+  settings.contact.selfContact = true;
+  Cloth cloth(ClothAsset::fromMesh(both), settings);
+  cloth.setObstacles(&floor);
+  cloth.setTriangleHierarchy(std::make_unique<AllTrianglePairs>(cloth.asset()));
+  const double thickness = settings.contact.thickness;
+
+  int crossingRejections = 0;
+  FrameProfile last;
+  for (int frame = 0; frame < 30; ++frame) {
+    last = cloth.advance(1.0 / 30.0);
+    REQUIRE(!last.failed);
+    REQUIRE(cloth.state().positions.allFinite());
+    crossingRejections += last.crossingRejections;
+  }
+  double upperLowest = 1e9, upperMean = 0.0, lowerHighest = -1e9;
+  const Index particles = cloth.asset().particleCount();
+  for (Index p = 0; p < particles; ++p) {
+    const double y = particle(cloth.state().positions, p).y();
+    if (p < lowerCount) {
+      lowerHighest = std::max(lowerHighest, y);
+    } else {
+      upperLowest = std::min(upperLowest, y);
+      upperMean += y / static_cast<double>(particles - lowerCount);
+    }
+  }
+  CHECK(lowerHighest == Approx(floor.thickness).margin(1e-3));
+  CHECK(upperLowest > lowerHighest + 0.5 * thickness);
+  CHECK(upperMean == Approx(floor.thickness + thickness).margin(1e-3));
+  // Resting, the pair takes whole frames: no crossings, one step a frame (landing may halve
+  // a step or two).
+  CHECK(crossingRejections <= 4);
+  CHECK(last.crossingRejections == 0);
+  CHECK(last.steps == 1);
+}

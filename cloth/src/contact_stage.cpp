@@ -28,6 +28,7 @@ void ContactStage::resize(Index particleCount) {
   frictionDirection_.setZero(3 * particleCount);
   springCount_.assign(size, 0);
   correction_.setZero(3 * particleCount);
+  clothCorrection_.setZero(3 * particleCount);
   impulse_.setZero(3 * particleCount);
   releasedList_.clear();
   lastContacts_.clear();
@@ -98,6 +99,7 @@ void ContactStage::buildCorrection(const StepInputs& inputs) {
   // a y there holds the edge's particles in place while gravity keeps pulling their velocities
   // down (a sheet at rest on a box's rim kept 0.1 m/s in its velocities).
   correction_.setZero();
+  clothCorrection_.setZero();
   std::fill(springCount_.begin(), springCount_.end(), 0);
   for (const ContactSpring& spring : springs_) {
     if (!spring.stiff || spring.gap >= correctionTarget(spring))
@@ -112,9 +114,12 @@ void ContactStage::buildCorrection(const StepInputs& inputs) {
     const double shortfall = correctionTarget(spring) - spring.gap;
     for (int k = 0; k < spring.count; ++k) {
       const Index p = spring.particles[k];
-      particle(correction_, p) += (spring.weights[k] * mass / inputs.masses[p] * shortfall /
-                                   springCount_[p]) *
-                                  spring.normal;
+      const Vector3 share =
+          (spring.weights[k] * mass / inputs.masses[p] * shortfall / springCount_[p]) *
+          spring.normal;
+      particle(correction_, p) += share;
+      if (spring.obstacle < 0)
+        particle(clothCorrection_, p) += share;
     }
   }
   // The user's constraints hold exactly: y only moves a constrained particle in its free
@@ -124,11 +129,17 @@ void ContactStage::buildCorrection(const StepInputs& inputs) {
     block = (Matrix3::Identity() - constraint.constrainedProjector()) * Vector3(block);
   }
   // A contact is put back at the thickness along its normal (the paper's y); the springs keep
-  // only their tangential share there.
+  // only their tangential share there, unless a cloth-cloth spring lifts it farther: a particle
+  // of an upper layer that sank within the detection distance of the ground it lies above must
+  // stay a thickness above the lower layer, not be set at the ground's thickness beside it
+  // (that made the layers coplanar, a crossing, and drove the fold scene to a tenth of the
+  // step: about ten steps a frame instead of 1.3).
   for (const ObstacleContact& contact : contacts_) {
     auto block = particle(correction_, contact.particle);
     const Vector3 tangential = Vector3(block) - contact.normal * contact.normal.dot(block);
-    block = tangential + (contact.thickness - contact.distance) * contact.normal;
+    const double clothLift = contact.normal.dot(particle(clothCorrection_, contact.particle));
+    const double lift = contact.thickness - contact.distance;
+    block = tangential + (clothLift > 0.0 ? std::max(lift, clothLift) : lift) * contact.normal;
   }
 }
 

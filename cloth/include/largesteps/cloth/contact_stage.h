@@ -101,6 +101,8 @@ class ContactStage {
   std::vector<Vector3> slipDirection_;  // per contact: the slip direction friction opposed
   std::vector<ContactSpring> springs_;
   Vector correction_, impulse_;
+  // The cloth-cloth springs' share of correction_ (buildCorrection).
+  Vector clothCorrection_;
   ContactTerms terms_;
   bool pushesBodies_ = false;
 };
