@@ -84,6 +84,19 @@ TEST_CASE("block sparse product and dense copy hold exactly the blocks put in",
     CHECK(relativeDifference(product, expected * vector) < 1e-14);
     CHECK(relativeDifference(product, matrix.toDense() * vector) < 1e-14);
   }
+  // Merging sums the repeated (3, n - 4) into one block and sorts by row; the matrix is the same.
+  matrix.mergeExtraBlocks();
+  REQUIRE(matrix.extraBlocks().size() == 3);
+  for (std::size_t k = 1; k < matrix.extraBlocks().size(); ++k) {
+    const auto& before = matrix.extraBlocks()[k - 1];
+    const auto& after = matrix.extraBlocks()[k];
+    CHECK(std::make_pair(before.row, before.column) < std::make_pair(after.row, after.column));
+  }
+  CHECK(relativeDifference(matrix.toDense(), expected) < 1e-15);
+  const Vector vector = uniformVector(generator, 3 * n, -1.0, 1.0);
+  Vector product(3 * n);
+  matrix.multiply(vector, product);
+  CHECK(relativeDifference(product, expected * vector) < 1e-14);
   matrix.setZero();
   CHECK(matrix.extraBlocks().empty());
   CHECK(matrix.toDense().isZero(0.0));

@@ -37,6 +37,7 @@ void ImplicitEuler::step(const StepInputs& inputs, const ClothState& current, do
                         inputs.positionCorrection, matrix_, rightHandSide_);
       addFriction(*terms->contacts, *terms->friction, h, current.velocities, matrix_,
                   rightHandSide_);
+      matrix_.mergeExtraBlocks();
     }
   }
   {

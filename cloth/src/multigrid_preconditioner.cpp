@@ -143,6 +143,7 @@ void MultigridPreconditioner::galerkin(const Level& fine, Level& coarse) {
     coarse.matrix.addExtraBlock(fine.aggregation.aggregateOf[extra.row],
                                 fine.aggregation.aggregateOf[extra.column], extra.value);
   }
+  coarse.matrix.mergeExtraBlocks();
 }
 
 bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const ParticleFilter& filter,
@@ -163,6 +164,7 @@ bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const Part
     finest.matrix.extraBlocks().push_back(
         {positionOf_[extra.row], positionOf_[extra.column], extra.value});
   }
+  finest.matrix.mergeExtraBlocks();
   prefilterInPlace(finest.matrix, filter, &positionOf_);
   for (std::size_t l = 1; l < levels_.size(); ++l)
     galerkin(levels_[l - 1], levels_[l]);

@@ -62,6 +62,12 @@ class BlockSparseMatrix {
   // Adds a block outside the pattern (or inside it: then it is simply accumulated). The caller
   // adds (j, i) = value^T as well to keep the matrix symmetric.
   void addExtraBlock(Index row, Index column, const Matrix3& value);
+  // Sums the extra blocks that share a (row, column) into one and sorts them by row, so a
+  // product reads each once, in order. Contact springs give many duplicates (a particle pair
+  // shared by neighbouring vertex-triangle and edge-edge pairs), and a coarse level of the
+  // multigrid maps many fine pairs onto one: without this the coarse levels of a W-cycle kept
+  // every fine extra block, and the solve of a folded 64x64 sheet cost 3.4 times as much.
+  void mergeExtraBlocks();
   const std::vector<ExtraBlock>& extraBlocks() const { return extraBlocks_; }
   std::vector<ExtraBlock>& extraBlocks() { return extraBlocks_; }
 
