@@ -122,6 +122,37 @@ for obj in "$work"/a/frame_*.obj; do
   fi
 done
 
+# largesteps profile prints the percentiles of every stage and the worst frames, and writes
+# stats.csv, the chart's data and (with gnuplot) the chart itself.
+expect_usage_error "needs a SCENE" profile
+expect_usage_error "unknown scene 'nowhere'" profile nowhere
+expect_usage_error "--worst expects a whole number" profile hanging-sheet --worst many
+if ! "$program" profile hanging-sheet --res 8 --frames 6 --worst 3 --out "$work/p" \
+    >"$work/profile" 2>"$work/err"; then
+  echo "FAIL: largesteps profile exited non-zero: $(cat "$work/err")"
+  failures=$((failures + 1))
+fi
+for row in "frame CPU" "solve" "collide" "CG iterations"; do
+  # Four numbers after the name: median, p95, p99, max.
+  if ! grep -qE "^  $row +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+" "$work/profile"; then
+    echo "FAIL: largesteps profile printed no percentile row '$row': $(cat "$work/profile")"
+    failures=$((failures + 1))
+  fi
+done
+[ "$(grep -c '^    frame ' "$work/profile")" -eq 3 ] ||
+  { echo "FAIL: largesteps profile --worst 3 did not list 3 worst frames"; failures=$((failures + 1)); }
+rows=$(($(wc -l <"$work/p/stats.csv") - 1))
+[ "$rows" -eq 6 ] || { echo "FAIL: profile's stats.csv has $rows rows, expected 6"; failures=$((failures + 1)); }
+data_rows=$(grep -vc '^#' "$work/p/frame_times.dat")
+[ "$data_rows" -eq 6 ] || { echo "FAIL: frame_times.dat has $data_rows rows, expected 6"; failures=$((failures + 1)); }
+if command -v gnuplot >/dev/null; then
+  # A PNG: its 8-byte signature starts with 0x89 'PNG'.
+  if [ "$(head -c 4 "$work/p/frame_times.png" 2>/dev/null | tail -c 3)" != "PNG" ]; then
+    echo "FAIL: largesteps profile drew no frame_times.png although gnuplot is installed"
+    failures=$((failures + 1))
+  fi
+fi
+
 if [ "$failures" -ne 0 ]; then
   echo "$failures command-line checks failed"
   exit 1

@@ -6,6 +6,9 @@ add_executable(largesteps
   bench_command.cpp
   bench_measures.cpp
   contact_bench.cpp
+  frame_time_chart.cpp
+  profile_command.cpp
+  scene_loading.cpp
   tolerance_command.cpp
   run_command.cpp
   scene_options.cpp

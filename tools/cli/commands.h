@@ -10,5 +10,6 @@ namespace largesteps::tools {
 int runCommand(const std::vector<std::string>& arguments);
 int benchCommand(const std::vector<std::string>& arguments);
 int toleranceCommand(const std::vector<std::string>& arguments);
+int profileCommand(const std::vector<std::string>& arguments);
 
 }  // namespace largesteps::tools

@@ -30,6 +30,9 @@ void printUsage(std::FILE* stream) {
                "                 [--contact-only] [--no-contact]\n"
                "  largesteps tolerance [--res N]... (32 64 128) [--frames N (60)]\n"
                "      error of dv against exact solves, and cost, across solver tolerances\n"
+               "  largesteps profile SCENE [scene flags] [--out DIR] [--worst N (5)] [--no-chart]\n"
+               "      runs without rendering; prints median, p95 and p99 ms per frame of every\n"
+               "      stage and the worst frames, writes stats.csv and frame_times.png\n"
                "  largesteps help\n"
                "scene flags (run and bench):\n%s"
                "scenes:\n",
@@ -53,6 +56,7 @@ int main(int argc, char** argv) {
     if (command == "run") return largesteps::tools::runCommand(arguments);
     if (command == "bench") return largesteps::tools::benchCommand(arguments);
     if (command == "tolerance") return largesteps::tools::toleranceCommand(arguments);
+    if (command == "profile") return largesteps::tools::profileCommand(arguments);
     if (command == "help" || command == "--help" || command == "-h") {
       printUsage(stdout);
       return 0;

@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "largesteps/engine/frame_output.h"
 #include "largesteps/engine/run_statistics.h"
+#include "scene_loading.h"
 #include "scene_options.h"
 
 namespace largesteps::tools {
@@ -44,13 +45,9 @@ RunOptions parseRunOptions(const std::vector<std::string>& list) {
     }
   }
   if (options.sceneName.empty()) arguments.fail("needs a SCENE (see largesteps help)");
-  if (samples::findBuiltInScene(options.sceneName) == nullptr) {
-    std::string names;
-    for (const auto& scene : samples::builtInScenes()) names += " " + scene.name;
-    arguments.fail("unknown scene '" + options.sceneName + "'; built-in scenes:" + names);
-  }
+  checkSceneExists(options.sceneName, arguments);
   if (options.outputDirectory.empty()) {
-    options.outputDirectory = std::filesystem::path("output") / options.sceneName;
+    options.outputDirectory = std::filesystem::path("output") / sceneStem(options.sceneName);
   }
   return options;
 }
@@ -96,7 +93,7 @@ void printSummary(const engine::Scene& scene, const cloth::Cloth& cloth,
 
 int runCommand(const std::vector<std::string>& list) {
   const RunOptions options = parseRunOptions(list);
-  engine::Scene scene = samples::findBuiltInScene(options.sceneName)->build(options.scene);
+  engine::Scene scene = loadScene(options.sceneName, options.scene);
   engine::ClothComponent& component = *scene.loop->components().front();
   component.setBudgetMs(options.budgetMs);
 
