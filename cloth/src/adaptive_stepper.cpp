@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "largesteps/cloth/force_model.h"
 #include "largesteps/cloth/stage_timer.h"
@@ -155,7 +153,6 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
         step.verdict = StepVerdict::RejectedCrossing;
     }
 
-    if (std::getenv("LS_VERDICTS")) std::fprintf(stderr, "verdict %d h %g change %g\n", int(step.verdict), h, step.maxStretchChange);
     if (step.verdict != StepVerdict::Accepted && !atFloor && settings.adaptive) {
       frame.add(step);
       state.nextStepSize = std::max(h / 2.0, floor);
