@@ -2,6 +2,7 @@
 # library: bullet/ (obstacles) and fcl/ (the triangle hierarchy of cloth-cloth contact).
 add_library(largesteps_cloth
   src/adaptive_stepper.cpp
+  src/aerodynamics.cpp
   src/aggregation.cpp
   src/bend_energy.cpp
   src/block_sparse_matrix.cpp

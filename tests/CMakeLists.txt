@@ -16,6 +16,7 @@ target_link_libraries(largesteps_test_support INTERFACE largesteps::cloth)
 largesteps_add_test(membrane_energy_test membrane_energy_test.cpp)
 largesteps_add_test(bend_energy_test bend_energy_test.cpp)
 largesteps_add_test(element_invariants_test element_invariants_test.cpp)
+largesteps_add_test(aerodynamics_test aerodynamics_test.cpp)
 
 # Scene-level tests build their scenes with the program's own builders.
 add_library(largesteps_scene_test_support INTERFACE)

@@ -31,7 +31,9 @@ FrameProfile Cloth::advance(double duration) {
                           masses_,          externalForce_,
                           constraints_,     positionCorrection_,
                           settings_.solver,
-                          threadsForParticles(settings_.threads, asset_->particleCount())};
+                          threadsForParticles(settings_.threads, asset_->particleCount()),
+                          nullptr,
+                          settings_.air.enabled ? &settings_.air : nullptr};
   if (settings_.contact.selfContact && !contacts_.hasHierarchy()) {
     throw std::logic_error("cloth: self-contact is on but no triangle hierarchy was set");
   }

@@ -204,7 +204,7 @@ StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettin
   terms_.constraintImpulse = &impulse_;
   return StepInputs{inputs.asset,    inputs.forces,  inputs.masses,  inputs.externalForce,
                     stepConstraints_, correction_,   inputs.solver,  inputs.threads,
-                    &terms_};
+                    &terms_,         inputs.air};
 }
 
 ContactStage::Outcome ContactStage::check(const StepInputs& inputs,

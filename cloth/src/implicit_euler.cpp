@@ -31,6 +31,11 @@ void ImplicitEuler::step(const StepInputs& inputs, const ClothState& current, do
     // A = M + h D + h^2 K, b = h (f0 - K (h v0 + y))  (equation 15 with 18).
     assembleSystem(inputs.asset, elements_, coefficients, inputs.masses, inputs.externalForce,
                    &matrix_, rightHandSide_, inputs.threads);
+    if (inputs.air != nullptr) {
+      // Air: b += h f_air, A += -h df_drag/dv (lift and the position dependence explicit).
+      addAirTerms(inputs.asset, *inputs.air, current.positions, current.velocities, current.time,
+                  coefficients, &matrix_, rightHandSide_);
+    }
     if (const ContactTerms* terms = inputs.contacts) {
       // Contact springs and friction, linearised the same way (contact_response.h).
       addContactSprings(*terms->springs, *terms->settings, h, inputs.masses, current.velocities,

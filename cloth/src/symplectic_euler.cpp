@@ -25,6 +25,10 @@ void SymplecticEuler::step(const StepInputs& inputs, const ClothState& current, 
     StageTimer timer(profile.msAssembly);
     assembleSystem(inputs.asset, elements_, coefficients, inputs.masses, inputs.externalForce,
                    nullptr, force_);
+    if (inputs.air != nullptr) {
+      addAirTerms(inputs.asset, *inputs.air, current.positions, current.velocities, current.time,
+                  coefficients, nullptr, force_);
+    }
   }
   {
     StageTimer timer(profile.msIntegrate);

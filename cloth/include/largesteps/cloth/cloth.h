@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "largesteps/cloth/adaptive_stepper.h"
+#include "largesteps/cloth/aerodynamics.h"
 #include "largesteps/cloth/cloth_asset.h"
 #include "largesteps/cloth/cloth_state.h"
 #include "largesteps/cloth/constraints.h"
@@ -36,6 +37,8 @@ struct ClothSettings {
   // Results are the same for any count.
   int threads = 0;
   ContactSettings contact;
+  // Drag and lift against a gusty wind; off by default (air.enabled).
+  AirSettings air;
 };
 
 class Cloth {

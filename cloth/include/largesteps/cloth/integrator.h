@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "largesteps/cloth/aerodynamics.h"
 #include "largesteps/cloth/cloth_asset.h"
 #include "largesteps/cloth/cloth_state.h"
 #include "largesteps/cloth/constraints.h"
@@ -22,7 +23,7 @@ struct StepInputs {
   const ClothAsset& asset;
   const ForceModel& forces;
   const std::vector<double>& masses;  // kg per particle
-  const Vector& externalForce;        // N, 3n (gravity, later wind)
+  const Vector& externalForce;        // N, 3n (gravity)
   const std::vector<ParticleConstraint>& constraints;
   const Vector& positionCorrection;  // y (m, 3n), zero unless a collision sets it
   const PcgSettings& solver;
@@ -30,6 +31,10 @@ struct StepInputs {
   // Contact springs and friction to add to A and b, and where to write the constraint
   // impulses; null without contact (an integrator without a linear system ignores the terms).
   ContactTerms* contacts = nullptr;
+  // Air drag and lift (aerodynamics.h), null when the air is off; evaluated at the step's start
+  // state and time (ClothState::time). The implicit step adds the drag's velocity Jacobian to A,
+  // the explicit one the force alone.
+  const AirSettings* air = nullptr;
 };
 
 class Integrator {
