@@ -14,3 +14,22 @@ target_include_directories(largesteps_engine PUBLIC
 target_link_libraries(largesteps_engine
   PUBLIC largesteps::cloth largesteps::cloth_bullet largesteps::cloth_fcl
   PRIVATE largesteps_warnings)
+
+# The headless renderer (render/osmesa_renderer.h): OSMesa (Mesa's off-screen OpenGL) through
+# pkg-config, its GL entry points looked up at run time, and libpng for the frames. Both are
+# imported targets, so their headers come in as SYSTEM.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(PNG REQUIRED)
+add_library(largesteps_render
+  src/render/camera.cpp
+  src/render/image.cpp
+  src/render/osmesa_renderer.cpp
+  src/render/render_scene.cpp
+  src/render/shape_meshes.cpp
+  src/render/video.cpp
+)
+add_library(largesteps::render ALIAS largesteps_render)
+target_link_libraries(largesteps_render
+  PUBLIC largesteps::engine
+  PRIVATE PkgConfig::OSMESA PNG::PNG largesteps_warnings largesteps_determinism)

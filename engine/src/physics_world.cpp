@@ -391,6 +391,7 @@ int PhysicsWorld::addBody(const BodyDescription& description) {
 
   Body body;
   body.name = description.name;
+  body.description = description.shape;
   body.motion = description.motion;
   body.path = description.path;
   body.coupled = description.coupled;

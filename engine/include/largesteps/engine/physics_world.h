@@ -179,6 +179,7 @@ class PhysicsWorld {
   const std::string& name(int index) const;
   Motion motion(int index) const;
   int obstacleOf(int index) const;  // the body's index in obstacles()
+  const ShapeDescription& shapeOf(int index) const { return at(index).description; }
 
   // The body's pose now: exact for static and kinematic bodies, Bullet's (float) transform for
   // dynamic ones.
@@ -207,6 +208,7 @@ class PhysicsWorld {
   };
   struct Body {
     std::string name;
+    ShapeDescription description;  // as given to addBody
     Motion motion = Motion::Static;
     Path path;
     bool coupled = true;
