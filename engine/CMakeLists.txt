@@ -33,3 +33,24 @@ add_library(largesteps::render ALIAS largesteps_render)
 target_link_libraries(largesteps_render
   PUBLIC largesteps::engine
   PRIVATE PkgConfig::OSMESA PNG::PNG largesteps_warnings largesteps_determinism)
+
+# Scene files (scene_file.h, docs/scene_format.md): JSON read with nlohmann-json, OBJ meshes with
+# tinyobjloader (Debian's double-precision build, whose target defines TINYOBJLOADER_USE_DOUBLE),
+# and the builder of engine::Scene from a SceneDescription. Neither library shows in the public
+# headers, so both are PRIVATE; their imported targets bring their headers in as SYSTEM.
+find_package(nlohmann_json 3 REQUIRED CONFIG)
+find_package(tinyobjloader REQUIRED CONFIG)
+add_library(largesteps_scene_files
+  src/json_reader.cpp
+  src/obj_mesh.cpp
+  src/scene_builder.cpp
+  src/scene_file.cpp
+  src/scene_file_bodies.cpp
+  src/scene_file_cloths.cpp
+  src/scene_resolution.cpp
+)
+add_library(largesteps::scene_files ALIAS largesteps_scene_files)
+target_link_libraries(largesteps_scene_files
+  PUBLIC largesteps::engine
+  PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader_double largesteps_warnings
+          largesteps_determinism)

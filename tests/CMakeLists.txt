@@ -56,3 +56,8 @@ largesteps_add_test(contact_stage_test contact_stage_test.cpp)
 largesteps_add_scene_test(contact_scenes_test contact_scenes_test.cpp)
 largesteps_add_test(render_test render_test.cpp)
 target_link_libraries(render_test PRIVATE largesteps::render)
+
+# Scene files: loading, refusals, OBJ import, and scenes built from files against the built-in ones.
+largesteps_add_scene_test(scene_file_test scene_file_test.cpp obj_mesh_test.cpp scene_builder_test.cpp)
+target_link_libraries(scene_file_test PRIVATE largesteps::scene_files)
+target_compile_definitions(scene_file_test PRIVATE LARGESTEPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
