@@ -70,7 +70,7 @@ fi
 
 # A run writes stats.csv with the promised columns, one row per frame, and one OBJ per frame.
 run_sheet() {  # directory
-  "$program" run hanging-sheet --res 8 --frames 5 --obj --quiet --out "$1"
+  "$program" run hanging-sheet --res 8 --frames 5 --obj --no-render --quiet --out "$1"
 }
 if ! run_sheet "$work/a"; then
   echo "FAIL: a short hanging-sheet run exited non-zero"
@@ -121,6 +121,38 @@ for obj in "$work"/a/frame_*.obj; do
     failures=$((failures + 1))
   fi
 done
+
+# Rendering: on by default, PNG frames and a contact sheet at --size; --no-render writes none.
+expect_usage_error "--size expects WIDTHxHEIGHT, each 16 to 8192 pixels, got '10x10'" run hanging-sheet --size 10x10
+expect_usage_error "--size expects WIDTHxHEIGHT" run hanging-sheet --size wide
+if ! "$program" run hanging-sheet --res 8 --frames 3 --size 64x48 --quiet --out "$work/r"; then
+  echo "FAIL: a rendered run exited non-zero"
+  failures=$((failures + 1))
+fi
+for file in frame_0001.png frame_0003.png contact_sheet.png; do
+  [ "$(head -c 4 "$work/r/$file" 2>/dev/null | tail -c 3)" = "PNG" ] ||
+    { echo "FAIL: a rendered run wrote no $file"; failures=$((failures + 1)); }
+done
+[ ! -e "$work/r/frame_0004.png" ] || { echo "FAIL: a 3-frame run wrote frame_0004.png"; failures=$((failures + 1)); }
+"$program" run hanging-sheet --res 8 --frames 2 --no-render --quiet --out "$work/n" >/dev/null
+[ -z "$(ls "$work/n" | grep '\.png$')" ] || { echo "FAIL: --no-render wrote images"; failures=$((failures + 1)); }
+
+# A scene file runs like a built-in scene; a bad one is refused with its file, key path and
+# what was expected, exit 2, and nothing written.
+source_dir=$(cd "$(dirname "$0")/.." && pwd)
+if ! "$program" run "$source_dir/samples/scenes/files/hanging-sheet.json" --frames 2 --no-render \
+    --quiet --out "$work/f"; then
+  echo "FAIL: a run of samples/scenes/files/hanging-sheet.json exited non-zero"
+  failures=$((failures + 1))
+fi
+[ "$(($(wc -l <"$work/f/stats.csv") - 1))" -eq 2 ] ||
+  { echo "FAIL: the scene file run did not write 2 frames"; failures=$((failures + 1)); }
+printf '{"cloths": [{"material": {"stretch": -3}}]}' >"$work/bad.json"
+expect_usage_error "bad.json: cloths[0].material.stretch: expected" run "$work/bad.json" --out "$work/never"
+[ ! -e "$work/never" ] || { echo "FAIL: a refused scene file left output behind"; failures=$((failures + 1)); }
+printf '{"frames": 10, "colour": 3}' >"$work/unknown.json"
+expect_usage_error "unknown.json: colour: expected" run "$work/unknown.json" --out "$work/never"
+expect_usage_error "missing.json" run "$work/missing.json" --out "$work/never"
 
 # largesteps profile prints the percentiles of every stage and the worst frames, and writes
 # stats.csv, the chart's data and (with gnuplot) the chart itself.

@@ -10,22 +10,22 @@ StatsWriter::StatsWriter(const std::filesystem::path& path) : path_(path), file_
   file_ << "frame,time,steps,rejected,steps_at_floor,failed,cg_iterations,cg_residual_max,"
            "smallest_step,max_strain,over_budget,ms_step,ms_wall,ms_forces,ms_assembly,ms_solve,"
            "ms_integrate,ms_collide,contacts,self_contacts,edge_contacts,crossing_rejections,"
-           "penetrations\n";
+           "penetrations,ms_render\n";
 }
 
-void StatsWriter::write(const FrameRecord& record) {
+void StatsWriter::write(const FrameRecord& record, double msRender) {
   if (record.components.empty()) return;
   const ComponentFrame& first = record.components.front();
   const cloth::FrameProfile& p = first.profile;
   char line[512];
   std::snprintf(line, sizeof line,
                 "%d,%.6f,%d,%d,%d,%d,%d,%.3e,%.6e,%.6e,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%d,%d,"
-                "%d,%d\n",
+                "%d,%d,%.3f\n",
                 record.frame, record.time, p.steps, p.rejected, p.stepsAtFloor, p.failed ? 1 : 0,
                 p.cgIterations, p.cgResidualMax, p.smallestStep, p.maxStrain,
                 first.overBudget ? 1 : 0, p.cpuMsTotal, p.msTotal, p.msForces, p.msAssembly, p.msSolve,
                 p.msIntegrate, p.msCollide, p.contacts, p.selfContacts, p.edgeContacts,
-                p.crossingRejections, p.penetrations);
+                p.crossingRejections, p.penetrations, msRender);
   file_ << line;
   file_.flush();  // a run stopped part-way still leaves every finished frame on disk
   if (!file_) throw std::runtime_error("cannot write " + path_.string());

@@ -56,20 +56,35 @@ engine::Scene buildFreeFall(const SceneOptions& options) {
 }
 
 const std::vector<BuiltInScene>& builtInScenes() {
+  using cloth::Vector3;
+  // Cameras: a three-quarter view from the front, looking at the middle of the action.
+  const auto camera = [](Vector3 position, Vector3 target) {
+    engine::CameraDescription description;
+    description.position = position;
+    description.target = target;
+    return description;
+  };
+  const engine::CameraDescription sheet = camera(Vector3(1.5, 1.9, 2.1), Vector3(0.0, 1.05, 0.3));
+  const engine::CameraDescription drape = camera(Vector3(1.3, 1.5, 2.2), Vector3(0.0, 0.4, 0.0));
+  const engine::CameraDescription floor = camera(Vector3(1.2, 1.4, 2.0), Vector3(0.0, 0.1, 0.0));
   static const std::vector<BuiltInScene> scenes = {
       {"hanging-sheet", "a 1 m sheet pinned at two corners swings down from horizontal",
-       buildHangingSheet},
-      {"free-fall", "the same sheet, unpinned, falling with no drag", buildFreeFall},
-      {"drape-sphere", "a sheet dropped onto a sphere", buildDrapeSphere},
-      {"drape-box", "a sheet dropped onto a cube (sharp edges)", buildDrapeBox},
-      {"drape-capsule", "a sheet dropped onto a lying capsule", buildDrapeCapsule},
+       buildHangingSheet, sheet},
+      {"free-fall", "the same sheet, unpinned, falling with no drag", buildFreeFall,
+       camera(Vector3(2.0, 0.5, 4.5), Vector3(0.0, 0.0, 0.5))},
+      {"drape-sphere", "a sheet dropped onto a sphere", buildDrapeSphere, drape},
+      {"drape-box", "a sheet dropped onto a cube (sharp edges)", buildDrapeBox, drape},
+      {"drape-capsule", "a sheet dropped onto a lying capsule", buildDrapeCapsule, drape},
       {"fold", "a sheet pleated in three layers falls and folds onto itself (self-contact)",
-       buildFold},
+       buildFold, floor},
       {"two-sheets", "two sheets fall onto the ground and each other (self-contact)",
-       buildTwoSheets},
-      {"sweep", "a kinematic box crosses a hanging sheet at 5 m/s", buildSweep},
-      {"slope", "a small sheet on a tilted box (--slope degrees, --friction)", buildSlope},
-      {"hammock", "a dynamic box dropped into a sheet pinned at its corners", buildHammock},
+       buildTwoSheets, floor},
+      {"sweep", "a kinematic box crosses a hanging sheet at 5 m/s", buildSweep,
+       camera(Vector3(2.4, 1.4, 1.6), Vector3(0.0, 0.9, 0.0))},
+      {"slope", "a small sheet on a tilted box (--slope degrees, --friction)", buildSlope,
+       camera(Vector3(1.0, 1.0, 1.4), Vector3(0.0, 0.3, 0.0))},
+      {"hammock", "a dynamic box dropped into a sheet pinned at its corners", buildHammock,
+       camera(Vector3(1.5, 1.6, 2.2), Vector3(0.0, 0.7, 0.0))},
   };
   return scenes;
 }

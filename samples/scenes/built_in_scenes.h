@@ -9,6 +9,7 @@
 
 #include "largesteps/cloth/cloth.h"
 #include "largesteps/engine/scene.h"
+#include "largesteps/engine/scene_description.h"
 
 namespace largesteps::samples {
 
@@ -37,6 +38,8 @@ struct BuiltInScene {
   std::string name;
   std::string description;
   std::function<engine::Scene(const SceneOptions&)> build;
+  // Where `largesteps run` looks from when it renders the scene.
+  engine::CameraDescription camera;
 };
 
 const std::vector<BuiltInScene>& builtInScenes();

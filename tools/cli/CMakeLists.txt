@@ -6,12 +6,15 @@ add_executable(largesteps
   bench_command.cpp
   bench_measures.cpp
   contact_bench.cpp
+  frame_rendering.cpp
   frame_time_chart.cpp
   profile_command.cpp
+  progress_line.cpp
   scene_loading.cpp
   tolerance_command.cpp
   run_command.cpp
   scene_options.cpp
 )
-target_link_libraries(largesteps PRIVATE largesteps::scenes nlohmann_json::nlohmann_json
+target_link_libraries(largesteps PRIVATE largesteps::scenes largesteps::scene_files largesteps::render
+                      nlohmann_json::nlohmann_json
                       largesteps_warnings)

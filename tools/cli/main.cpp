@@ -7,6 +7,8 @@
 
 #include "arguments.h"
 #include "commands.h"
+#include "largesteps/engine/scene_builder.h"
+#include "largesteps/engine/scene_file.h"
 #include "scene_options.h"
 #include "scenes/built_in_scenes.h"
 
@@ -16,6 +18,7 @@ void printUsage(std::FILE* stream) {
   std::fprintf(stream,
                "usage:\n"
                "  largesteps run SCENE [--res N] [--frames N] [--fps F] [--out DIR] [--obj]\n"
+               "                 [--no-render] [--size WxH (the scene's, 1280x720)]\n"
                "                 [--integrator implicit|explicit] [--stiffness-scale S]\n"
                "                 [--tolerance T] [--stretch-limit L] [--budget MS] [--quiet]\n"
                "                 [--threads N] [--preconditioner block-jacobi|multigrid]\n"
@@ -35,6 +38,7 @@ void printUsage(std::FILE* stream) {
                "      stage and the worst frames, writes stats.csv and frame_times.png\n"
                "  largesteps help\n"
                "scene flags (run and bench):\n%s"
+               "SCENE is a built-in scene or a scene file (.json, docs/scene_format.md).\n"
                "scenes:\n",
                largesteps::tools::kSceneFlagsHelp);
   for (const auto& scene : largesteps::samples::builtInScenes()) {
@@ -66,6 +70,13 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const largesteps::tools::UsageError& error) {
     std::fprintf(stderr, "%s\n", error.what());
+    return 2;
+  } catch (const largesteps::engine::SceneFileError& error) {
+    // A bad scene file: nothing was simulated and nothing written.
+    std::fprintf(stderr, "largesteps %s: %s\n", command.c_str(), error.what());
+    return 2;
+  } catch (const largesteps::engine::SceneDescriptionError& error) {
+    std::fprintf(stderr, "largesteps %s: %s\n", command.c_str(), error.what());
     return 2;
   } catch (const std::exception& error) {
     // Exit statuses: 0 fine, 1 the cloth could not be advanced, 2 bad arguments, 3 anything

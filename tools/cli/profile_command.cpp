@@ -71,7 +71,8 @@ void printSeries(const Series& series, double totalWall, bool shares) {
 
 int profileCommand(const std::vector<std::string>& list) {
   const ProfileOptions options = parseProfileOptions(list);
-  engine::Scene scene = loadScene(options.scene, options.sceneOptions);
+  LoadedScene loaded = loadScene(options.scene, options.sceneOptions);
+  engine::Scene& scene = loaded.scene;
   std::filesystem::create_directories(options.outputDirectory);
   engine::StatsWriter stats(options.outputDirectory / "stats.csv");
   engine::RunRecorder recorder;

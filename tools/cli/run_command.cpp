@@ -3,10 +3,13 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "commands.h"
 #include "largesteps/engine/frame_output.h"
 #include "largesteps/engine/run_statistics.h"
+#include "frame_rendering.h"
+#include "progress_line.h"
 #include "scene_loading.h"
 #include "scene_options.h"
 
@@ -20,7 +23,22 @@ struct RunOptions {
   bool writeObj = false;
   double budgetMs = 0.0;
   bool quiet = false;
+  bool render = true;  // when the scene has a camera (every built-in scene and scene file has)
+  int width = 0, height = 0;  // 0: the scene's size
 };
+
+// --size WxH: each side 16 to 8192 pixels.
+void parseSize(const std::string& flag, ArgumentList& arguments, RunOptions& options) {
+  const std::string value = arguments.value(flag);
+  int width = 0, height = 0;
+  char end = 0;
+  if (std::sscanf(value.c_str(), "%dx%d%c", &width, &height, &end) != 2 || width < 16 ||
+      height < 16 || width > 8192 || height > 8192) {
+    arguments.fail(flag + " expects WIDTHxHEIGHT, each 16 to 8192 pixels, got '" + value + "'");
+  }
+  options.width = width;
+  options.height = height;
+}
 
 RunOptions parseRunOptions(const std::vector<std::string>& list) {
   ArgumentList arguments("run", list);
@@ -36,6 +54,10 @@ RunOptions parseRunOptions(const std::vector<std::string>& list) {
       options.budgetMs = arguments.number(flag, 0.0, 1e6);
     } else if (flag == "--quiet") {
       options.quiet = true;
+    } else if (flag == "--no-render") {
+      options.render = false;
+    } else if (flag == "--size") {
+      parseSize(flag, arguments, options);
     } else if (!flag.empty() && flag[0] != '-' && options.sceneName.empty()) {
       options.sceneName = flag;
     } else if (!flag.empty() && flag[0] != '-') {
@@ -55,9 +77,8 @@ RunOptions parseRunOptions(const std::vector<std::string>& list) {
 void printSummary(const engine::Scene& scene, const cloth::Cloth& cloth,
                   const engine::RunStatistics& s, const RunOptions& options) {
   const double period = scene.loop->framePeriod();
-  std::printf("largesteps run %s: %d x %d sheet, %d particles, %zu triangles, %s integrator\n",
-              scene.name.c_str(), options.scene.resolution, options.scene.resolution,
-              cloth.asset().particleCount(), cloth.asset().triangles().size(),
+  std::printf("largesteps run %s: %d particles, %zu triangles, %s integrator\n",
+              scene.name.c_str(), cloth.asset().particleCount(), cloth.asset().triangles().size(),
               cloth.integrator().name().c_str());
   std::printf("  frames        %d at %g fps (%g s simulated)\n", s.frames, 1.0 / period,
               s.frames * period);
@@ -93,9 +114,10 @@ void printSummary(const engine::Scene& scene, const cloth::Cloth& cloth,
 
 int runCommand(const std::vector<std::string>& list) {
   const RunOptions options = parseRunOptions(list);
-  engine::Scene scene = loadScene(options.sceneName, options.scene);
+  LoadedScene loaded = loadScene(options.sceneName, options.scene);
+  engine::Scene& scene = loaded.scene;
   engine::ClothComponent& component = *scene.loop->components().front();
-  component.setBudgetMs(options.budgetMs);
+  if (options.budgetMs > 0.0) component.setBudgetMs(options.budgetMs);
 
   std::filesystem::create_directories(options.outputDirectory);
   engine::StatsWriter stats(options.outputDirectory / "stats.csv");
@@ -108,20 +130,50 @@ int runCommand(const std::vector<std::string>& list) {
       }
     }
   }
+  std::unique_ptr<FrameRenderer> renderer;
+  if (options.render) {
+    const int width = options.width > 0 ? options.width : loaded.look.render.width;
+    const int height = options.height > 0 ? options.height : loaded.look.render.height;
+    renderer = std::make_unique<FrameRenderer>(loaded, width, height, options.outputDirectory);
+  }
+  ProgressLine progress(scene.frames, !options.quiet);
   engine::RunRecorder recorder;
+  std::vector<double> renderMs;
   for (int frame = 1; frame <= scene.frames; ++frame) {
     const engine::FrameRecord record = scene.loop->tick();
     const engine::ComponentFrame& first = record.components.front();
     recorder.record(first.profile, first.overBudget);
-    stats.write(record);
+    const double msRender = renderer != nullptr ? renderer->render(frame) : 0.0;
+    if (renderer != nullptr) renderMs.push_back(msRender);
+    stats.write(record, msRender);
     if (options.writeObj) {
       char name[32];
       std::snprintf(name, sizeof name, "frame_%04d.obj", frame);
       engine::writeObj(options.outputDirectory / name, component.cloth());
     }
+    progress.update(frame, first.profile.msTotal + msRender);
   }
+  progress.finish();
   const engine::RunStatistics statistics = recorder.statistics();
-  if (!options.quiet) printSummary(scene, component.cloth(), statistics, options);
+  if (!options.quiet) {
+    printSummary(scene, component.cloth(), statistics, options);
+    if (renderer != nullptr) {
+      std::printf("  rendering     %d frames of %dx%d, median %.1f ms a frame (apart from the "
+                  "simulation), into frame_NNNN.png\n",
+                  scene.frames, options.width > 0 ? options.width : loaded.look.render.width,
+                  options.height > 0 ? options.height : loaded.look.render.height,
+                  engine::quantile(renderMs, 0.5));
+    }
+  }
+  if (renderer != nullptr) {
+    if (options.quiet) {
+      renderer->finish(sceneStem(options.sceneName), 1.0 / scene.loop->framePeriod(),
+                       scene.frames, nullptr);
+    } else {
+      renderer->finish(sceneStem(options.sceneName), 1.0 / scene.loop->framePeriod(),
+                       scene.frames, stdout);
+    }
+  }
   // A run whose cloth could not be advanced (a non-finite step at the floor) is a failure.
   return statistics.failedFrames > 0 ? 1 : 0;
 }

@@ -29,13 +29,15 @@ bool isGroundPlane(const ShapeDescription& shape, const Pose& pose) {
 
 }  // namespace
 
-std::vector<BodyView> bodyViewsOf(const PhysicsWorld& world) {
+std::vector<BodyView> bodyViewsOf(const PhysicsWorld& world, const std::vector<Vector3>& colours) {
   std::vector<BodyView> views;
   views.reserve(static_cast<std::size_t>(world.bodyCount()));
   for (int index = 0; index < world.bodyCount(); ++index) {
     BodyView view;
     view.shape = world.shapeOf(index);
     view.pose = world.poseOf(index);
+    if (static_cast<std::size_t>(index) < colours.size())
+      view.colour = colours[static_cast<std::size_t>(index)];
     if (view.shape.kind == ShapeKind::Plane && isGroundPlane(view.shape, view.pose))
       continue;
     views.push_back(std::move(view));

@@ -16,7 +16,8 @@ class StatsWriter {
  public:
   // Both throw std::runtime_error naming the file when it cannot be written.
   explicit StatsWriter(const std::filesystem::path& path);
-  void write(const FrameRecord& record);
+  // msRender: wall-clock ms the frame's image took (0 when not rendered).
+  void write(const FrameRecord& record, double msRender = 0.0);
 
  private:
   std::filesystem::path path_;

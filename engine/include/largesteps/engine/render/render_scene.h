@@ -53,7 +53,8 @@ ClothView clothViewOf(const cloth::Cloth& cloth);
 
 // Every body of the world at its current pose (PhysicsWorld::poseOf), in index order, except
 // the ground plane y = 0 facing up (the scene's ground draws that one). Other planes become
-// large quads. Bodies get the default body colour.
-std::vector<BodyView> bodyViewsOf(const PhysicsWorld& world);
+// large quads. Body k gets colours[k] when there is one, the default body colour otherwise.
+std::vector<BodyView> bodyViewsOf(const PhysicsWorld& world,
+                                  const std::vector<Vector3>& colours = {});
 
 }  // namespace largesteps::engine::render
