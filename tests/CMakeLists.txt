@@ -61,3 +61,8 @@ target_link_libraries(render_test PRIVATE largesteps::render)
 largesteps_add_scene_test(scene_file_test scene_file_test.cpp obj_mesh_test.cpp scene_builder_test.cpp)
 target_link_libraries(scene_file_test PRIVATE largesteps::scene_files)
 target_compile_definitions(scene_file_test PRIVATE LARGESTEPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The samples as a user runs them (samples/<name>/<name>.json), shortened.
+largesteps_add_scene_test(samples_test samples_test.cpp)
+target_link_libraries(samples_test PRIVATE largesteps::scene_files)
+target_compile_definitions(samples_test PRIVATE LARGESTEPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,133 @@
+// The samples (samples/<name>/<name>.json) as a user runs them, shortened: each is loaded and
+// built as `largesteps run` does, then checked frame by frame for what must hold in any scene
+// (no failed frame, nothing non-finite, no particle inside a body, strain bounded) and for the
+// physics the sample is there to show.
+
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "largesteps/engine/scene_builder.h"
+#include "largesteps/engine/scene_file.h"
+#include "scene_test_support.h"
+#include "triangle_intersection.h"
+
+namespace {
+
+using namespace largesteps;
+using cloth::Vector3;
+
+struct SampleRun {
+  engine::SceneDescription description;
+  engine::Scene scene;
+};
+
+SampleRun loadSample(const std::string& name, int frames) {
+  SampleRun run;
+  const std::string path = std::string(LARGESTEPS_SOURCE_DIR) + "/samples/" + name + "/" + name +
+                           ".json";
+  run.description = engine::loadSceneFile(path);
+  run.description.frames = frames;
+  run.scene = engine::buildScene(run.description);
+  return run;
+}
+
+// Advances one frame and checks what every sample must keep; returns the frame's profile.
+cloth::FrameProfile checkedFrame(engine::Scene& scene, double strainBound) {
+  const engine::FrameRecord record = scene.loop->tick();
+  const cloth::FrameProfile& profile = record.components.front().profile;
+  const cloth::Cloth& cloth = testing::firstCloth(scene);
+  INFO("frame " << record.frame);
+  REQUIRE(!profile.failed);
+  REQUIRE(cloth.state().positions.allFinite());
+  REQUIRE(cloth.state().velocities.allFinite());
+  CHECK(profile.penetrations == 0);
+  CHECK(profile.maxStrain < strainBound);
+  return profile;
+}
+
+double lowestHeight(const cloth::Cloth& cloth) {
+  double lowest = 1e9;
+  for (cloth::Index p = 0; p < cloth.asset().particleCount(); ++p)
+    lowest = std::min(lowest, cloth::particle(cloth.state().positions, p).y());
+  return lowest;
+}
+
+// The largest distance of an attached particle from where its body carries its attachment
+// point (exactly there after every frame, body_attachments.h).
+double attachmentError(engine::Scene& scene) {
+  engine::ClothComponent& component = *scene.loop->components().front();
+  const engine::BodyAttachments& attachments = component.attachments();
+  REQUIRE(attachments.count() > 0);
+  double largest = 0.0;
+  for (const auto& attachment : attachments.attachments()) {
+    const Vector3 point = attachments.pointAt(attachment, *scene.world, scene.loop->time());
+    const Vector3 x = cloth::particle(component.cloth().state().positions, attachment.particle);
+    largest = std::max(largest, (x - point).norm());
+  }
+  return largest;
+}
+
+}  // namespace
+
+TEST_CASE("cape: the cape follows the walking character, never inside it", "[samples]") {
+  SampleRun run = loadSample("cape", 120);  // the walk, the turn and part of the second leg
+  const int torso = run.scene.world->findBody("torso");
+  REQUIRE(torso >= 0);
+  const Vector3 start = run.scene.world->poseOf(torso).position;
+  for (int frame = 0; frame < 120; ++frame) {
+    checkedFrame(run.scene, 0.1);
+    CHECK(attachmentError(run.scene) < 1e-9);
+    CHECK(lowestHeight(testing::firstCloth(run.scene)) > 0.2);  // it hangs, it never drags
+  }
+  // The character went somewhere, and the cape with it: its centre stays within a cape's
+  // length of the torso.
+  const Vector3 torsoNow = run.scene.world->poseOf(torso).position;
+  CHECK((torsoNow - start).norm() > 2.0);
+  CHECK((testing::centreOfMass(testing::firstCloth(run.scene)) - torsoNow).norm() < 0.8);
+}
+
+TEST_CASE("flag: the flag streams downwind of its pole and stays whole", "[samples]") {
+  SampleRun run = loadSample("flag", 90);
+  REQUIRE(run.description.wind.enabled);
+  double downwind = 0.0;
+  for (int frame = 0; frame < 90; ++frame) {
+    checkedFrame(run.scene, 0.15);
+    if (frame >= 60) downwind += testing::centreOfMass(testing::firstCloth(run.scene)).x() / 30.0;
+    CHECK(attachmentError(run.scene) < 1e-9);
+  }
+  // A 1.2 m flag held at x = 0: its centre of mass over the last second is well downwind
+  // (+x), though the wind and the flag's own weight swing it.
+  CHECK(downwind > 0.3);
+}
+
+TEST_CASE("drape: the tablecloth lands on the table and hangs over its edges", "[samples]") {
+  SampleRun run = loadSample("drape", 75);
+  for (int frame = 0; frame < 75; ++frame)
+    checkedFrame(run.scene, 0.1);
+  const cloth::Cloth& cloth = testing::firstCloth(run.scene);
+  // The middle particle rests on the top (0.75 m) at the body's thickness (1 cm); the corners
+  // hang below the top; the speed has nearly died away.
+  const int resolution = run.description.cloths[0].mesh.resolution;
+  const cloth::Index middle = (resolution / 2) * resolution + resolution / 2;
+  CHECK(cloth::particle(cloth.state().positions, middle).y() == Approx(0.76).margin(0.005));
+  for (cloth::Index corner : {0, resolution - 1, resolution * (resolution - 1),
+                              resolution * resolution - 1})
+    CHECK(cloth::particle(cloth.state().positions, corner).y() < 0.6);
+  CHECK(testing::maxSpeed(cloth) < 0.5);
+}
+
+TEST_CASE("skirt: the skirt turns with the twisting hips and never passes through itself",
+          "[samples]") {
+  SampleRun run = loadSample("skirt", 60);
+  REQUIRE(run.description.cloths[0].contact.selfContact);
+  for (int frame = 0; frame < 60; ++frame) {
+    checkedFrame(run.scene, 0.1);
+    CHECK(attachmentError(run.scene) < 1e-9);
+    if (frame % 10 == 9) {
+      const cloth::Cloth& cloth = testing::firstCloth(run.scene);
+      CHECK(testing::countIntersectingTrianglePairs(cloth.asset(), cloth.state().positions) == 0);
+    }
+  }
+  CHECK(lowestHeight(testing::firstCloth(run.scene)) > 0.2);  // the hem clears the ground
+}
