@@ -238,3 +238,247 @@ TEST_CASE("the complete example of docs/scene_format.md loads, builds and runs",
     CHECK(flag.state().positions.allFinite());
   }
 }
+
+// The other built-in scenes as files (samples/scenes/files/): each builds what its code builds.
+namespace {
+
+engine::Scene buildBuiltIn(const char* name) {
+  return samples::findBuiltInScene(name)->build(samples::SceneOptions{});
+}
+
+// The file's camera is the one `largesteps run NAME` renders the built-in scene from.
+void checkSameCamera(const char* file, const char* name) {
+  const engine::CameraDescription a = engine::loadSceneFile(sampleFile(file)).camera;
+  const engine::CameraDescription& b = samples::findBuiltInScene(name)->camera;
+  CHECK(a.position == b.position);
+  CHECK(a.target == b.target);
+  CHECK(a.fieldOfViewDegrees == b.fieldOfViewDegrees);
+  CHECK(a.follow == b.follow);
+}
+
+void checkSameShape(const engine::ShapeDescription& a, const engine::ShapeDescription& b) {
+  REQUIRE(a.kind == b.kind);
+  switch (a.kind) {
+    case engine::ShapeKind::Plane:
+      CHECK(a.normal == b.normal);
+      CHECK(a.offset == b.offset);
+      break;
+    case engine::ShapeKind::Box: CHECK(a.halfExtents == b.halfExtents); break;
+    case engine::ShapeKind::Sphere: CHECK(a.radius == b.radius); break;
+    case engine::ShapeKind::Capsule:
+      CHECK(a.radius == b.radius);
+      CHECK(a.halfHeight == b.halfHeight);
+      break;
+    case engine::ShapeKind::TriangleMesh:
+      CHECK(a.vertices == b.vertices);
+      CHECK(a.triangles == b.triangles);
+      break;
+  }
+}
+
+// Names, motions, shapes, friction and mass exactly; poses (now) within `tolerance` (m, rad).
+void checkSameBodies(const engine::PhysicsWorld& a, const engine::PhysicsWorld& b,
+                     double tolerance) {
+  REQUIRE(a.bodyCount() == b.bodyCount());
+  for (int k = 0; k < a.bodyCount(); ++k) {
+    INFO("body " << k << " (" << b.name(k) << ")");
+    CHECK(a.name(k) == b.name(k));
+    CHECK(a.motion(k) == b.motion(k));
+    checkSameShape(a.shapeOf(k), b.shapeOf(k));
+    CHECK(a.body(k).getFriction() == b.body(k).getFriction());
+    CHECK(a.body(k).getInvMass() == b.body(k).getInvMass());
+    const Pose pa = a.poseOf(k), pb = b.poseOf(k);
+    CHECK((pa.position - pb.position).lpNorm<Eigen::Infinity>() <= tolerance);
+    CHECK(pa.orientation.angularDistance(pb.orientation) <= tolerance);
+  }
+}
+
+// The cloths' meshes, rest shapes (within restTolerance, m), masses, pins and contact settings;
+// the initial positions within positionTolerance (m).
+void checkSameCloth(cloth::Cloth& a, cloth::Cloth& b, double restTolerance,
+                    double positionTolerance) {
+  REQUIRE(a.asset().particleCount() == b.asset().particleCount());
+  REQUIRE(a.asset().triangles().size() == b.asset().triangles().size());
+  double restDifference = 0.0;
+  for (std::size_t t = 0; t < a.asset().triangles().size(); ++t) {
+    CHECK(a.asset().triangles()[t].particles == b.asset().triangles()[t].particles);
+    for (int c = 0; c < 3; ++c) {
+      restDifference = std::max(restDifference, (a.asset().restCoordinates()[t][c] -
+                                                 b.asset().restCoordinates()[t][c]).norm());
+    }
+  }
+  CHECK(restDifference <= restTolerance);
+  double massDifference = 0.0;
+  for (std::size_t p = 0; p < a.masses().size(); ++p)
+    massDifference = std::max(massDifference, std::abs(a.masses()[p] - b.masses()[p]));
+  CHECK(massDifference <= 1e-15);
+  CHECK(constrainedParticles(a) == constrainedParticles(b));
+  CHECK(a.settings().contact.selfContact == b.settings().contact.selfContact);
+  CHECK(a.settings().contact.thickness == b.settings().contact.thickness);
+  CHECK(a.hasTriangleHierarchy() == b.hasTriangleHierarchy());
+  CHECK(a.settings().air.enabled == b.settings().air.enabled);
+  CHECK(a.settings().gravity == b.settings().gravity);
+  checkSamePositions(a, b, positionTolerance);
+}
+
+// Ticks both scenes `frames` times: after each frame the cloths agree within `tolerance` (m),
+// took the same steps and hold the same contacts, and the bodies are where the other's are.
+// Returns the code scene's largest contact count, so a test can tell contact was reached.
+int runSideBySide(engine::Scene& fromFile, engine::Scene& fromCode, int frames,
+                  double tolerance) {
+  cloth::Cloth& a = fromFile.loop->components().front()->cloth();
+  cloth::Cloth& b = fromCode.loop->components().front()->cloth();
+  int mostContacts = 0;
+  for (int frame = 1; frame <= frames; ++frame) {
+    const cloth::FrameProfile pa = fromFile.loop->tick().components.front().profile;
+    const cloth::FrameProfile pb = fromCode.loop->tick().components.front().profile;
+    INFO("frame " << frame);
+    CHECK(!pb.failed);
+    CHECK(pa.steps == pb.steps);
+    CHECK(pa.contacts == pb.contacts);
+    CHECK(pa.selfContacts == pb.selfContacts);
+    CHECK(pa.edgeContacts == pb.edgeContacts);
+    checkSamePositions(a, b, tolerance);
+    if (fromCode.world != nullptr) checkSameBodies(*fromFile.world, *fromCode.world, tolerance);
+    mostContacts = std::max(mostContacts, pb.contacts + pb.edgeContacts);
+  }
+  return mostContacts;
+}
+
+void checkSameScene(engine::Scene& fromFile, engine::Scene& fromCode) {
+  CHECK(fromFile.name == fromCode.name);
+  CHECK(fromFile.frames == fromCode.frames);
+  CHECK(fromFile.loop->framePeriod() == fromCode.loop->framePeriod());
+  REQUIRE(fromFile.loop->components().size() == 1);
+  REQUIRE(fromCode.loop->components().size() == 1);
+  CHECK(fromFile.loop->components().front()->name() == fromCode.loop->components().front()->name());
+  REQUIRE((fromFile.world == nullptr) == (fromCode.world == nullptr));
+}
+
+}  // namespace
+
+TEST_CASE("free-fall.json builds the built-in free fall", "[scene_builder]") {
+  engine::Scene fromFile = buildFile(sampleFile("free-fall.json"));
+  engine::Scene fromCode = buildBuiltIn("free-fall");
+  checkSameScene(fromFile, fromCode);
+  checkSameCamera("free-fall.json", "free-fall");
+  CHECK(fromFile.world == nullptr);
+  cloth::Cloth& a = fromFile.loop->components().front()->cloth();
+  cloth::Cloth& b = fromCode.loop->components().front()->cloth();
+  CHECK(constrainedParticles(a).empty());
+  checkSameCloth(a, b, 0.0, 0.0);
+  runSideBySide(fromFile, fromCode, 5, 1e-12);
+}
+
+TEST_CASE("drape-box.json builds the built-in drape over a cube", "[scene_builder]") {
+  engine::Scene fromFile = buildFile(sampleFile("drape-box.json"));
+  engine::Scene fromCode = buildBuiltIn("drape-box");
+  checkSameScene(fromFile, fromCode);
+  checkSameCamera("drape-box.json", "drape-box");
+  checkSameBodies(*fromFile.world, *fromCode.world, 0.0);
+  checkSameCloth(fromFile.loop->components().front()->cloth(),
+                 fromCode.loop->components().front()->cloth(), 0.0, 0.0);
+  // Far enough for the sheet to land on the cube (friction and thickness then count).
+  CHECK(runSideBySide(fromFile, fromCode, 8, 1e-12) > 0);
+}
+
+TEST_CASE("drape-capsule.json builds the built-in drape over a lying capsule", "[scene_builder]") {
+  engine::Scene fromFile = buildFile(sampleFile("drape-capsule.json"));
+  engine::Scene fromCode = buildBuiltIn("drape-capsule");
+  checkSameScene(fromFile, fromCode);
+  checkSameCamera("drape-capsule.json", "drape-capsule");
+  // 90 degrees in the file is 0.5 pi in the code to the bit, so the capsule lies exactly alike.
+  checkSameBodies(*fromFile.world, *fromCode.world, 0.0);
+  checkSameCloth(fromFile.loop->components().front()->cloth(),
+                 fromCode.loop->components().front()->cloth(), 0.0, 0.0);
+  CHECK(runSideBySide(fromFile, fromCode, 8, 1e-12) > 0);
+}
+
+TEST_CASE("two-sheets.json builds the built-in pair of sheets as one cloth from its OBJ",
+          "[scene_builder]") {
+  engine::Scene fromFile = buildFile(sampleFile("two-sheets.json"));
+  engine::Scene fromCode = buildBuiltIn("two-sheets");
+  checkSameScene(fromFile, fromCode);
+  checkSameCamera("two-sheets.json", "two-sheets");
+  checkSameBodies(*fromFile.world, *fromCode.world, 0.0);
+  cloth::Cloth& a = fromFile.loop->components().front()->cloth();
+  CHECK(a.asset().particleCount() == 2 * 32 * 32);
+  CHECK(a.settings().contact.selfContact);
+  CHECK(a.hasTriangleHierarchy());
+  // The rest shape is exact: (u, v) are whole grid steps and uvScale is 1/31 to the bit. The
+  // positions are shortest round-trip decimals, which tinyobjloader reads to within a few
+  // units in the last place (it sums the digits' values rather than rounding once).
+  checkSameCloth(a, fromCode.loop->components().front()->cloth(), 0.0, 1e-15);
+  runSideBySide(fromFile, fromCode, 5, 1e-12);
+}
+
+TEST_CASE("sweep.json builds the built-in sweep, its box on the same keyframed path",
+          "[scene_builder]") {
+  engine::Scene fromFile = buildFile(sampleFile("sweep.json"));
+  engine::Scene fromCode = buildBuiltIn("sweep");
+  checkSameScene(fromFile, fromCode);
+  checkSameCamera("sweep.json", "sweep");
+  checkSameBodies(*fromFile.world, *fromCode.world, 0.0);
+  const int box = fromFile.world->findBody("box");
+  CHECK(fromFile.world->motion(box) == engine::Motion::Kinematic);
+  // The keys are the code's keys (0.13 s is (0.25 + 0.4) / 5 to the bit): the same path.
+  for (const double t : {0.0, 0.05, 0.1, 0.13, 0.5}) {
+    INFO("t = " << t);
+    CHECK(fromFile.world->poseAt(box, t).position == fromCode.world->poseAt(box, t).position);
+  }
+  CHECK(fromFile.world->poseAt(box, 1.0).position == Vector3(0.0, 1.0, 0.25));
+  cloth::Cloth& a = fromFile.loop->components().front()->cloth();
+  cloth::Cloth& b = fromCode.loop->components().front()->cloth();
+  CHECK(constrainedParticles(a) == std::vector<cloth::Index>{0, 31});
+  // The code's grid runs v along -y; the file turns the grid's +z onto -y by 90 degrees about
+  // x, a quaternion of cos and sin of 45 degrees, which no file can make exact: y and z are
+  // off by up to 2.2e-16 m (an ulp of 1.5).
+  checkSameCloth(a, b, 0.0, 2.3e-16);
+  // Until the box reaches the sheet (during frame 2) the runs agree to round-off. From its
+  // first touch on they part: the built-in sweep is that sensitive by itself (the code's own
+  // sheet moved by 1e-15 m along x, y or z takes a different contact set in frame 2 and is
+  // centimetres off by frame 5), so the round-off above cannot be held to 1e-12 there.
+  runSideBySide(fromFile, fromCode, 1, 1e-12);
+  // With the code's positions copied in (all else as the file built it), the two run to the
+  // same bits through the box's crossing: everything else the file describes -- the box, its
+  // path, the ground, friction, thickness, pins, mesh and solver -- is the code's.
+  engine::Scene again = buildFile(sampleFile("sweep.json"));
+  engine::Scene reference = buildBuiltIn("sweep");
+  again.loop->components().front()->cloth().state().positions =
+      reference.loop->components().front()->cloth().state().positions;
+  CHECK(runSideBySide(again, reference, 5, 0.0) > 0);
+}
+
+TEST_CASE("slope.json builds the built-in slope at 20 degrees", "[scene_builder]") {
+  engine::Scene fromFile = buildFile(sampleFile("slope.json"));
+  engine::Scene fromCode = buildBuiltIn("slope");  // SceneOptions: 20 degrees, friction 0.5
+  checkSameScene(fromFile, fromCode);
+  checkSameCamera("slope.json", "slope");
+  // No ground; the box's 20 degrees are the same expression in file and code.
+  REQUIRE(fromFile.world->bodyCount() == 1);
+  checkSameBodies(*fromFile.world, *fromCode.world, 0.0);
+  CHECK(fromFile.world->body(0).getFriction() == Approx(0.5));
+  // The sheet's corner is the code's to 17 digits, turned by the same quaternion.
+  checkSameCloth(fromFile.loop->components().front()->cloth(),
+                 fromCode.loop->components().front()->cloth(), 0.0, 1e-15);
+  // The sheet lies on the box from the first frame.
+  CHECK(runSideBySide(fromFile, fromCode, 5, 1e-12) > 0);
+}
+
+TEST_CASE("hammock.json builds the built-in hammock and its dynamic box", "[scene_builder]") {
+  engine::Scene fromFile = buildFile(sampleFile("hammock.json"));
+  engine::Scene fromCode = buildBuiltIn("hammock");
+  checkSameScene(fromFile, fromCode);
+  checkSameCamera("hammock.json", "hammock");
+  checkSameBodies(*fromFile.world, *fromCode.world, 0.0);
+  const int box = fromFile.world->findBody("box");
+  CHECK(fromFile.world->motion(box) == engine::Motion::Dynamic);
+  CHECK(fromFile.world->body(box).getInvMass() == 1.0);
+  cloth::Cloth& a = fromFile.loop->components().front()->cloth();
+  CHECK(constrainedParticles(a).size() == 4);  // below 64x64 a 3 cm clip holds the corner only
+  checkSameCloth(a, fromCode.loop->components().front()->cloth(), 0.0, 0.0);
+  // The box lands in the first frames; its pose (Bullet's) after each frame must agree too,
+  // which it does only if the cloth pushes both boxes alike (coupled).
+  CHECK(runSideBySide(fromFile, fromCode, 5, 1e-12) > 0);
+  CHECK(fromFile.world->poseOf(box).position.y() < 1.061);
+}

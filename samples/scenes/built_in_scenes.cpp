@@ -82,7 +82,7 @@ const std::vector<BuiltInScene>& builtInScenes() {
       {"sweep", "a kinematic box crosses a hanging sheet at 5 m/s", buildSweep,
        camera(Vector3(2.4, 1.4, 1.6), Vector3(0.0, 0.9, 0.0))},
       {"slope", "a small sheet on a tilted box (--slope degrees, --friction)", buildSlope,
-       camera(Vector3(1.0, 1.0, 1.4), Vector3(0.0, 0.3, 0.0))},
+       camera(Vector3(0.9, 1.3, 1.2), Vector3(0.0, 0.3, 0.0))},
       {"hammock", "a dynamic box dropped into a sheet pinned at its corners", buildHammock,
        camera(Vector3(1.5, 1.6, 2.2), Vector3(0.0, 0.7, 0.0))},
   };
