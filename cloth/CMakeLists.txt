@@ -8,6 +8,7 @@ add_library(largesteps_cloth
   src/block_sparse_matrix.cpp
   src/cloth.cpp
   src/cloth_asset.cpp
+  src/cloth_snapshot.cpp
   src/colour_order.cpp
   src/constraints.cpp
   src/contact_response.cpp

@@ -3,10 +3,13 @@
 add_library(largesteps_engine
   src/body_attachments.cpp
   src/cloth_component.cpp
+  src/contact_manifolds.cpp
   src/frame_loop.cpp
   src/frame_output.cpp
   src/physics_world.cpp
   src/run_statistics.cpp
+  src/scene_snapshot.cpp
+  src/snapshot_file.cpp
 )
 add_library(largesteps::engine ALIAS largesteps_engine)
 target_include_directories(largesteps_engine PUBLIC

@@ -66,3 +66,8 @@ target_compile_definitions(scene_file_test PRIVATE LARGESTEPS_SOURCE_DIR="${PROJ
 largesteps_add_scene_test(samples_test samples_test.cpp)
 target_link_libraries(samples_test PRIVATE largesteps::scene_files)
 target_compile_definitions(samples_test PRIVATE LARGESTEPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Snapshots: runs saved, loaded into freshly built scenes and continued bit for bit; the file's checks.
+largesteps_add_scene_test(snapshot_test snapshot_test.cpp snapshot_file_test.cpp)
+target_link_libraries(snapshot_test PRIVATE largesteps::scene_files)
+target_compile_definitions(snapshot_test PRIVATE LARGESTEPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -122,6 +122,37 @@ for obj in "$work"/a/frame_*.obj; do
   fi
 done
 
+# Snapshots: a run resumed from the snapshot written after frame 3 writes the same last 3 rows of
+# stats.csv (timing columns aside) and the same frame_0006.obj bytes as the run never interrupted.
+snapshot_run() {  # directory flags...
+  local directory="$1"
+  shift
+  "$program" run hanging-sheet --res 8 --frames 6 --no-render --obj --quiet --out "$directory" "$@"
+}
+snapshot_run "$work/s1" --snapshot-at 3 ||
+  { echo "FAIL: a run with --snapshot-at 3 exited non-zero"; failures=$((failures + 1)); }
+[ -s "$work/s1/snapshot_0003.lss" ] ||
+  { echo "FAIL: --snapshot-at 3 wrote no snapshot_0003.lss"; failures=$((failures + 1)); }
+snapshot_run "$work/s2" --resume "$work/s1/snapshot_0003.lss" ||
+  { echo "FAIL: a run with --resume exited non-zero"; failures=$((failures + 1)); }
+rows=$(($(wc -l <"$work/s2/stats.csv") - 1))
+[ "$rows" -eq 3 ] || { echo "FAIL: the resumed run wrote $rows rows, expected 3"; failures=$((failures + 1)); }
+if ! diff <(strip_timing "$work/s1/stats.csv" | tail -n 3) <(strip_timing "$work/s2/stats.csv" | tail -n 3) \
+    >/dev/null; then
+  echo "FAIL: the resumed run's stats.csv rows differ from the uninterrupted run's (timing columns removed)"
+  failures=$((failures + 1))
+fi
+cmp -s "$work/s1/frame_0006.obj" "$work/s2/frame_0006.obj" ||
+  { echo "FAIL: the resumed run's frame_0006.obj differs from the uninterrupted run's"; failures=$((failures + 1)); }
+expect_usage_error "does not fit the scene: cloth 'sheet' has 64 particles, the scene's 81" \
+  run hanging-sheet --res 9 --frames 6 --no-render --resume "$work/s1/snapshot_0003.lss" --out "$work/never"
+expect_usage_error "--resume: snapshot $work/none.lss: cannot open the file" \
+  run hanging-sheet --res 8 --no-render --resume "$work/none.lss" --out "$work/never"
+expect_usage_error "--snapshot-at 9 is not a frame of this run (1 to 6)" \
+  run hanging-sheet --res 8 --frames 6 --no-render --snapshot-at 9 --out "$work/never"
+expect_usage_error "--snapshot-at expects a whole number" run hanging-sheet --snapshot-at soon
+[ ! -e "$work/never" ] || { echo "FAIL: a refused snapshot run left output behind"; failures=$((failures + 1)); }
+
 # Rendering: on by default, PNG frames and a contact sheet at --size; --no-render writes none.
 expect_usage_error "--size expects WIDTHxHEIGHT, each 16 to 8192 pixels, got '10x10'" run hanging-sheet --size 10x10
 expect_usage_error "--size expects WIDTHxHEIGHT" run hanging-sheet --size wide

@@ -15,6 +15,11 @@ ClothComponent& FrameLoop::add(std::unique_ptr<ClothComponent> component) {
   return *components_.back();
 }
 
+void FrameLoop::resumeAt(int frame) {
+  if (frame < 0) throw std::invalid_argument("frame loop: cannot resume at a negative frame");
+  frame_ = frame;
+}
+
 FrameRecord FrameLoop::tick() {
   FrameRecord record;
   const double start = time();

@@ -607,6 +607,20 @@ void PhysicsWorld::beginFrame(double time, double duration) {
   inFrame_ = true;
 }
 
+void PhysicsWorld::resumeAt(double time) {
+  if (inFrame_)
+    throw std::logic_error("physics world: resumeAt inside a frame");
+  if (!std::isfinite(time))
+    throw std::invalid_argument("physics world: resumeAt needs a finite time, got " + text(time));
+  for (Body& body : bodies_) {
+    if (body.motion != Motion::Kinematic)
+      continue;
+    body.pose = pathPose(body, time);
+    body.rigidBody->setWorldTransform(toBullet(body.pose));
+  }
+  time_ = time;
+}
+
 void PhysicsWorld::endFrame(double time, double duration) {
   checkFrame("endFrame", time, duration);
   if (!inFrame_)

@@ -23,6 +23,8 @@ void printUsage(std::FILE* stream) {
                "                 [--tolerance T] [--stretch-limit L] [--budget MS] [--quiet]\n"
                "                 [--threads N] [--preconditioner block-jacobi|multigrid]\n"
                "                 [--stopping residual|error] [--paper-solver]\n"
+               "                 [--snapshot-at N]... (write DIR/snapshot_NNNN.lss after frame N)\n"
+               "                 [--resume FILE] (continue from a snapshot: frames N+1 on)\n"
                "  largesteps bench [--json FILE (default output/bench.json)] [--frames N (60)]\n"
                "                 [--res N]... (16 32 64 128) [--threads N (every core)]\n"
                "                 [--strain-bound S (0.01)] [--eigen] [scene flags]\n"

@@ -1,13 +1,16 @@
 // largesteps run SCENE: simulate a built-in scene headless, write stats.csv (and OBJs), print a
 // summary.
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 
 #include "commands.h"
 #include "largesteps/engine/frame_output.h"
 #include "largesteps/engine/run_statistics.h"
+#include "largesteps/engine/scene_snapshot.h"
 #include "frame_rendering.h"
 #include "progress_line.h"
 #include "scene_loading.h"
@@ -25,6 +28,9 @@ struct RunOptions {
   bool quiet = false;
   bool render = true;  // when the scene has a camera (every built-in scene and scene file has)
   int width = 0, height = 0;  // 0: the scene's size
+
+  std::vector<int> snapshotAt;   // frames after which DIR/snapshot_NNNN.lss is written
+  std::filesystem::path resume;  // a snapshot to continue from (empty: start at frame 1)
 };
 
 // --size WxH: each side 16 to 8192 pixels.
@@ -58,6 +64,10 @@ RunOptions parseRunOptions(const std::vector<std::string>& list) {
       options.render = false;
     } else if (flag == "--size") {
       parseSize(flag, arguments, options);
+    } else if (flag == "--snapshot-at") {
+      options.snapshotAt.push_back(arguments.wholeNumber(flag, 1, 1000000));
+    } else if (flag == "--resume") {
+      options.resume = arguments.value(flag);
     } else if (!flag.empty() && flag[0] != '-' && options.sceneName.empty()) {
       options.sceneName = flag;
     } else if (!flag.empty() && flag[0] != '-') {
@@ -118,6 +128,29 @@ int runCommand(const std::vector<std::string>& list) {
   engine::Scene& scene = loaded.scene;
   engine::ClothComponent& component = *scene.loop->components().front();
   if (options.budgetMs > 0.0) component.setBudgetMs(options.budgetMs);
+  // A resumed run covers the frames after the snapshot's; stats.csv and the OBJs keep the frame
+  // numbers of the run it continues.
+  if (!options.resume.empty()) {
+    try {
+      engine::loadSnapshot(scene, options.resume);
+    } catch (const engine::SnapshotError& error) {
+      // A snapshot that cannot be read or does not fit the scene is a bad argument (exit 2).
+      throw UsageError(std::string("largesteps run: --resume: ") + error.what());
+    }
+  }
+  const int firstFrame = scene.loop->frame() + 1;
+  if (firstFrame > scene.frames) {
+    throw UsageError("largesteps run: --resume " + options.resume.string() + " is at frame " +
+                     std::to_string(firstFrame - 1) + ", the run has " +
+                     std::to_string(scene.frames) + " frames: nothing is left to run");
+  }
+  for (const int frame : options.snapshotAt) {
+    if (frame < firstFrame || frame > scene.frames) {
+      throw UsageError("largesteps run: --snapshot-at " + std::to_string(frame) +
+                       " is not a frame of this run (" + std::to_string(firstFrame) + " to " +
+                       std::to_string(scene.frames) + ")");
+    }
+  }
 
   std::filesystem::create_directories(options.outputDirectory);
   engine::StatsWriter stats(options.outputDirectory / "stats.csv");
@@ -125,7 +158,9 @@ int runCommand(const std::vector<std::string>& list) {
     // OBJs of an earlier, longer run in the same folder would be mistaken for this one's.
     for (const auto& entry : std::filesystem::directory_iterator(options.outputDirectory)) {
       const std::string name = entry.path().filename().string();
-      if (name.rfind("frame_", 0) == 0 && entry.path().extension() == ".obj") {
+      // A resumed run keeps the OBJs of the frames before it.
+      if (name.rfind("frame_", 0) == 0 && entry.path().extension() == ".obj" &&
+          std::atoi(name.c_str() + 6) >= firstFrame) {
         std::filesystem::remove(entry.path());
       }
     }
@@ -139,7 +174,7 @@ int runCommand(const std::vector<std::string>& list) {
   ProgressLine progress(scene.frames, !options.quiet);
   engine::RunRecorder recorder;
   std::vector<double> renderMs;
-  for (int frame = 1; frame <= scene.frames; ++frame) {
+  for (int frame = firstFrame; frame <= scene.frames; ++frame) {
     const engine::FrameRecord record = scene.loop->tick();
     const engine::ComponentFrame& first = record.components.front();
     recorder.record(first.profile, first.overBudget);
@@ -150,6 +185,12 @@ int runCommand(const std::vector<std::string>& list) {
       char name[32];
       std::snprintf(name, sizeof name, "frame_%04d.obj", frame);
       engine::writeObj(options.outputDirectory / name, component.cloth());
+    }
+    if (std::find(options.snapshotAt.begin(), options.snapshotAt.end(), frame) !=
+        options.snapshotAt.end()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "snapshot_%04d.lss", frame);
+      engine::saveSnapshot(scene, options.outputDirectory / name);
     }
     progress.update(frame, first.profile.msTotal + msRender);
   }

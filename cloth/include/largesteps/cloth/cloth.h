@@ -18,6 +18,7 @@
 #include "largesteps/cloth/adaptive_stepper.h"
 #include "largesteps/cloth/aerodynamics.h"
 #include "largesteps/cloth/cloth_asset.h"
+#include "largesteps/cloth/cloth_snapshot.h"
 #include "largesteps/cloth/cloth_state.h"
 #include "largesteps/cloth/constraints.h"
 #include "largesteps/cloth/integrator.h"
@@ -52,6 +53,7 @@ class Cloth {
   void pin(Index particle);
   void addConstraint(const ParticleConstraint& constraint);
   std::vector<ParticleConstraint>& constraints() { return constraints_; }
+  const std::vector<ParticleConstraint>& constraints() const { return constraints_; }
 
   // Obstacles the cloth collides with, borrowed (null: none). The owner of the obstacles
   // moves them frame by frame (ObstacleCollider's frame protocol) around advance().
@@ -72,6 +74,12 @@ class Cloth {
   const Integrator& integrator() const { return *integrator_; }
   // Largest | |w| - 1 | of the current state.
   double maxStrain() const;
+
+  // Between frames: everything the cloth's future depends on (cloth_snapshot.h), and putting it
+  // back into a cloth built the same way, which then continues bit for bit. restore throws
+  // std::invalid_argument saying what does not fit (checkSnapshot), and then changes nothing.
+  ClothSnapshot snapshot() const;
+  void restore(const ClothSnapshot& snapshot);
 
  private:
   std::shared_ptr<const ClothAsset> asset_;

@@ -27,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "largesteps/cloth/cloth_snapshot.h"
 #include "largesteps/cloth/collider.h"
 #include "largesteps/cloth/contact_response.h"
 #include "largesteps/cloth/integrator.h"
@@ -58,6 +59,12 @@ class ContactStage {
   void discardAttempt() { forced_.clear(); }
   void accept(const StepInputs& inputs, const ContactSettings& settings, const ClothState& start,
               const ClothState& candidate, double stepSize);
+
+  // What the stage remembers from one step to the next (cloth_snapshot.h), and setting it
+  // back; the caller has checked the sizes (checkSnapshot). An empty memory makes the stage
+  // as new.
+  ContactMemory memory() const;
+  void restoreMemory(const ContactMemory& memory);
 
   ContactCounts counts() const;
   // Whether the last attempt's contacts or springs push a dynamic, coupled body.

@@ -29,6 +29,11 @@ class ClothComponent {
   void setBudgetMs(double budgetMs) { budgetMs_ = budgetMs; }
   bool lastFrameOverBudget() const { return lastFrameOverBudget_; }
   int framesOverBudget() const { return framesOverBudget_; }
+  // The budget counts of a run continued from a snapshot (scene_snapshot.h).
+  void restoreBudgetCounts(int framesOverBudget, bool lastFrameOverBudget) {
+    framesOverBudget_ = framesOverBudget;
+    lastFrameOverBudget_ = lastFrameOverBudget;
+  }
 
  private:
   std::string name_;

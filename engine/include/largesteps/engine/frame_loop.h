@@ -39,6 +39,9 @@ class FrameLoop {
   void setWorld(PhysicsWorld* world) { world_ = world; }
   PhysicsWorld* world() const { return world_; }
   FrameRecord tick();
+  // Continues a run from a snapshot (scene_snapshot.h): `frame` frames are done, the next tick
+  // is frame + 1. Throws std::invalid_argument for a negative frame.
+  void resumeAt(int frame);
 
   double framePeriod() const { return framePeriod_; }
   int frame() const { return frame_; }

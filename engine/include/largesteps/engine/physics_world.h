@@ -193,6 +193,11 @@ class PhysicsWorld {
   void endFrame(double time, double duration);
   // End of the last frame stepped (0 before the first), s.
   double time() const { return time_; }
+  // Continues a run from a snapshot (scene_snapshot.h): the world as endFrame leaves it at
+  // `time`, kinematic bodies on their paths there. Static bodies never move, and the dynamic
+  // bodies' Bullet state is the snapshot's to set (body()). Throws std::logic_error inside a
+  // frame, std::invalid_argument for a time that is not finite.
+  void resumeAt(double time);
   bool inFrame() const { return inFrame_; }
 
   bullet::BulletObstacles& obstacles() { return *obstacles_; }
