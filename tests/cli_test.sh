@@ -185,6 +185,23 @@ printf '{"frames": 10, "colour": 3}' >"$work/unknown.json"
 expect_usage_error "unknown.json: colour: expected" run "$work/unknown.json" --out "$work/never"
 expect_usage_error "missing.json" run "$work/missing.json" --out "$work/never"
 
+# --obj writes every cloth of a scene as its own object, the face indices counting over the
+# whole file.
+printf '{"frames": 1, "cloths": [{"name": "a", "mesh": {"resolution": 4}}, {"name": "b", "mesh": {"resolution": 5}, "pose": {"position": [0, 2, 0]}}]}' >"$work/two.json"
+if "$program" run "$work/two.json" --obj --no-render --quiet --out "$work/two"; then
+  obj="$work/two/frame_0001.obj"
+  objects=$(grep -c '^o ' "$obj")
+  vertices=$(grep -c '^v ' "$obj")
+  largest=$(awk '$1 == "f" { for (i = 2; i <= 4; ++i) { split($i, k, "/"); if (k[1] > m) m = k[1] } } END { print m }' "$obj")
+  if [ "$objects" -ne 2 ] || [ "$vertices" -ne 41 ] || [ "$largest" -ne 41 ]; then
+    echo "FAIL: two cloths gave $objects objects, $vertices vertices, largest face index $largest (expected 2, 41, 41)"
+    failures=$((failures + 1))
+  fi
+else
+  echo "FAIL: a scene file with two cloths did not run"
+  failures=$((failures + 1))
+fi
+
 # largesteps profile prints the percentiles of every stage and the worst frames, and writes
 # stats.csv, the chart's data and (with gnuplot) the chart itself.
 expect_usage_error "needs a SCENE" profile

@@ -31,22 +31,33 @@ void StatsWriter::write(const FrameRecord& record, double msRender) {
   if (!file_) throw std::runtime_error("cannot write " + path_.string());
 }
 
-void writeObj(const std::filesystem::path& path, const cloth::Cloth& cloth) {
+void writeObj(const std::filesystem::path& path, const FrameLoop& loop) {
   std::FILE* file = std::fopen(path.string().c_str(), "w");
   if (file == nullptr) throw std::runtime_error("cannot write " + path.string());
-  const cloth::Vector& x = cloth.state().positions;
-  for (cloth::Index i = 0; i < cloth.asset().particleCount(); ++i) {
-    std::fprintf(file, "v %.9g %.9g %.9g\n", x[3 * i], x[3 * i + 1], x[3 * i + 2]);
-  }
-  const auto& triangles = cloth.asset().triangles();
-  const auto& rest = cloth.asset().restCoordinates();
-  for (std::size_t t = 0; t < triangles.size(); ++t) {
-    for (int c = 0; c < 3; ++c) std::fprintf(file, "vt %.9g %.9g\n", rest[t][c].x(), rest[t][c].y());
-  }
-  for (std::size_t t = 0; t < triangles.size(); ++t) {
-    const auto& p = triangles[t].particles;
-    const std::size_t uv = 3 * t + 1;
-    std::fprintf(file, "f %d/%zu %d/%zu %d/%zu\n", p[0] + 1, uv, p[1] + 1, uv + 1, p[2] + 1, uv + 2);
+  // One object per cloth; OBJ indices count from 1 over the whole file, so each cloth's
+  // vertices and texture coordinates are offset by those written before it.
+  std::size_t vertexOffset = 0, uvOffset = 0;
+  for (const auto& component : loop.components()) {
+    const cloth::Cloth& cloth = component->cloth();
+    std::fprintf(file, "o %s\n", component->name().c_str());
+    const cloth::Vector& x = cloth.state().positions;
+    for (cloth::Index i = 0; i < cloth.asset().particleCount(); ++i) {
+      std::fprintf(file, "v %.9g %.9g %.9g\n", x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+    }
+    const auto& triangles = cloth.asset().triangles();
+    const auto& rest = cloth.asset().restCoordinates();
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+      for (int c = 0; c < 3; ++c)
+        std::fprintf(file, "vt %.9g %.9g\n", rest[t][c].x(), rest[t][c].y());
+    }
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+      const auto& p = triangles[t].particles;
+      const std::size_t uv = uvOffset + 3 * t + 1;
+      std::fprintf(file, "f %zu/%zu %zu/%zu %zu/%zu\n", vertexOffset + p[0] + 1, uv,
+                   vertexOffset + p[1] + 1, uv + 1, vertexOffset + p[2] + 1, uv + 2);
+    }
+    vertexOffset += static_cast<std::size_t>(cloth.asset().particleCount());
+    uvOffset += 3 * triangles.size();
   }
   const bool written = std::ferror(file) == 0;
   if (std::fclose(file) != 0 || !written) throw std::runtime_error("cannot write " + path.string());

@@ -184,7 +184,7 @@ int runCommand(const std::vector<std::string>& list) {
     if (options.writeObj) {
       char name[32];
       std::snprintf(name, sizeof name, "frame_%04d.obj", frame);
-      engine::writeObj(options.outputDirectory / name, component.cloth());
+      engine::writeObj(options.outputDirectory / name, *scene.loop);
     }
     if (std::find(options.snapshotAt.begin(), options.snapshotAt.end(), frame) !=
         options.snapshotAt.end()) {

@@ -24,8 +24,9 @@ class StatsWriter {
   std::ofstream file_;
 };
 
-// The cloth mesh as a Wavefront OBJ: positions at 9 significant digits, rest (u, v) as texture
-// coordinates, triangles with 1-based indices.
-void writeObj(const std::filesystem::path& path, const cloth::Cloth& cloth);
+// Every cloth of the loop as a Wavefront OBJ, one object (`o NAME`) per cloth component:
+// positions at 9 significant digits, rest (u, v) as texture coordinates, triangles with 1-based
+// indices over the whole file.
+void writeObj(const std::filesystem::path& path, const FrameLoop& loop);
 
 }  // namespace largesteps::engine
