@@ -370,28 +370,31 @@ TEST_CASE("free-fall.json builds the built-in free fall", "[scene_builder]") {
   runSideBySide(fromFile, fromCode, 5, 1e-12);
 }
 
-TEST_CASE("drape-box.json builds the built-in drape over a cube", "[scene_builder]") {
-  engine::Scene fromFile = buildFile(sampleFile("drape-box.json"));
-  engine::Scene fromCode = buildBuiltIn("drape-box");
+namespace {
+
+// A drape file against its built-in scene: the same scene, camera, bodies (exactly) and cloth,
+// and 8 frames side by side, far enough for the sheet to land (friction and thickness then count).
+void checkDrapeFile(const std::string& name) {
+  const std::string file = name + ".json";
+  engine::Scene fromFile = buildFile(sampleFile(file.c_str()));
+  engine::Scene fromCode = buildBuiltIn(name.c_str());
   checkSameScene(fromFile, fromCode);
-  checkSameCamera("drape-box.json", "drape-box");
+  checkSameCamera(file.c_str(), name.c_str());
   checkSameBodies(*fromFile.world, *fromCode.world, 0.0);
   checkSameCloth(fromFile.loop->components().front()->cloth(),
                  fromCode.loop->components().front()->cloth(), 0.0, 0.0);
-  // Far enough for the sheet to land on the cube (friction and thickness then count).
   CHECK(runSideBySide(fromFile, fromCode, 8, 1e-12) > 0);
 }
 
+}  // namespace
+
+TEST_CASE("drape-box.json builds the built-in drape over a cube", "[scene_builder]") {
+  checkDrapeFile("drape-box");
+}
+
 TEST_CASE("drape-capsule.json builds the built-in drape over a lying capsule", "[scene_builder]") {
-  engine::Scene fromFile = buildFile(sampleFile("drape-capsule.json"));
-  engine::Scene fromCode = buildBuiltIn("drape-capsule");
-  checkSameScene(fromFile, fromCode);
-  checkSameCamera("drape-capsule.json", "drape-capsule");
   // 90 degrees in the file is 0.5 pi in the code to the bit, so the capsule lies exactly alike.
-  checkSameBodies(*fromFile.world, *fromCode.world, 0.0);
-  checkSameCloth(fromFile.loop->components().front()->cloth(),
-                 fromCode.loop->components().front()->cloth(), 0.0, 0.0);
-  CHECK(runSideBySide(fromFile, fromCode, 8, 1e-12) > 0);
+  checkDrapeFile("drape-capsule");
 }
 
 TEST_CASE("two-sheets.json builds the built-in pair of sheets as one cloth from its OBJ",
