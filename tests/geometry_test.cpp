@@ -356,6 +356,22 @@ TEST_CASE("continuous vertex-triangle: constructed crossings, near misses and gr
   }
 }
 
+namespace {
+
+// A motion of four points at random velocities over the step [0, 1] that puts them at `at` at
+// time `crossing`.
+LinearMotion motionThrough(const std::array<Vector3, 4>& at, double crossing, Random& random) {
+  std::array<Vector3, 4> start, end;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const Vector3 velocity = random.point(1.0);
+    start[k] = at[k] - crossing * velocity;
+    end[k] = at[k] + (1.0 - crossing) * velocity;
+  }
+  return motionOf(start, end);
+}
+
+}  // namespace
+
 TEST_CASE("continuous vertex-triangle finds random constructed crossings no later than built",
           "[geometry][ccd]") {
   Random random(14);
@@ -368,13 +384,7 @@ TEST_CASE("continuous vertex-triangle finds random constructed crossings no late
     if (w1 + w2 > 0.95)
       w1 = 0.95 - w2 * 0.5, w2 *= 0.5;
     at[0] = (1.0 - w1 - w2) * at[1] + w1 * at[2] + w2 * at[3];
-    std::array<Vector3, 4> start, end;
-    for (std::size_t k = 0; k < 4; ++k) {
-      const Vector3 velocity = random.point(1.0);
-      start[k] = at[k] - crossing * velocity;
-      end[k] = at[k] + (1.0 - crossing) * velocity;
-    }
-    const LinearMotion motion = motionOf(start, end);
+    const LinearMotion motion = motionThrough(at, crossing, random);
     const double found = vertexTriangleCrossing(motion, tolerance);
     CAPTURE(trial, crossing, found);
     REQUIRE(found >= 0.0);
@@ -492,13 +502,7 @@ TEST_CASE("continuous edge-edge: crossing edges, near misses past an end, coplan
       const double t = random.uniform(0.05, 0.95);
       at[2] = meet - t * direction;
       at[3] = meet + (1.0 - t) * direction;
-      std::array<Vector3, 4> start, end;
-      for (std::size_t k = 0; k < 4; ++k) {
-        const Vector3 velocity = random.point(1.0);
-        start[k] = at[k] - crossing * velocity;
-        end[k] = at[k] + (1.0 - crossing) * velocity;
-      }
-      const LinearMotion motion = motionOf(start, end);
+      const LinearMotion motion = motionThrough(at, crossing, random);
       const double found = edgeEdgeCrossing(motion, tolerance);
       CAPTURE(trial, crossing, found);
       REQUIRE(found >= 0.0);

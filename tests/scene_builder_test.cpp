@@ -196,6 +196,24 @@ TEST_CASE("drape-sphere.json builds the built-in drape over a sphere", "[scene_b
   }
 }
 
+namespace {
+
+// Checks that both cloths have the same triangles, corner for corner; returns the largest
+// difference of their rest (u, v) coordinates (m).
+double sameTrianglesRestDifference(const cloth::Cloth& a, const cloth::Cloth& b) {
+  double largest = 0.0;
+  for (std::size_t t = 0; t < a.asset().triangles().size(); ++t) {
+    CHECK(a.asset().triangles()[t].particles == b.asset().triangles()[t].particles);
+    for (int c = 0; c < 3; ++c) {
+      largest = std::max(largest, (a.asset().restCoordinates()[t][c] -
+                                   b.asset().restCoordinates()[t][c]).norm());
+    }
+  }
+  return largest;
+}
+
+}  // namespace
+
 TEST_CASE("fold.json builds the built-in pleated sheet from its OBJ", "[scene_builder]") {
   engine::Scene fromFile = buildFile(sampleFile("fold.json"));
   engine::Scene fromCode = samples::findBuiltInScene("fold")->build(samples::SceneOptions{});
@@ -205,14 +223,7 @@ TEST_CASE("fold.json builds the built-in pleated sheet from its OBJ", "[scene_bu
   CHECK(a.settings().contact.selfContact);
   CHECK(a.hasTriangleHierarchy());
   REQUIRE(a.asset().triangles().size() == b.asset().triangles().size());
-  double restDifference = 0.0;
-  for (std::size_t t = 0; t < a.asset().triangles().size(); ++t) {
-    CHECK(a.asset().triangles()[t].particles == b.asset().triangles()[t].particles);
-    for (int c = 0; c < 3; ++c) {
-      restDifference = std::max(restDifference, (a.asset().restCoordinates()[t][c] -
-                                                 b.asset().restCoordinates()[t][c]).norm());
-    }
-  }
+  const double restDifference = sameTrianglesRestDifference(a, b);
   CHECK(restDifference < 1e-9);  // the OBJ has 10 significant digits
   checkSamePositions(a, b, 1e-9);
 }
@@ -299,14 +310,7 @@ void checkSameCloth(cloth::Cloth& a, cloth::Cloth& b, double restTolerance,
                     double positionTolerance) {
   REQUIRE(a.asset().particleCount() == b.asset().particleCount());
   REQUIRE(a.asset().triangles().size() == b.asset().triangles().size());
-  double restDifference = 0.0;
-  for (std::size_t t = 0; t < a.asset().triangles().size(); ++t) {
-    CHECK(a.asset().triangles()[t].particles == b.asset().triangles()[t].particles);
-    for (int c = 0; c < 3; ++c) {
-      restDifference = std::max(restDifference, (a.asset().restCoordinates()[t][c] -
-                                                 b.asset().restCoordinates()[t][c]).norm());
-    }
-  }
+  const double restDifference = sameTrianglesRestDifference(a, b);
   CHECK(restDifference <= restTolerance);
   double massDifference = 0.0;
   for (std::size_t p = 0; p < a.masses().size(); ++p)
