@@ -16,6 +16,7 @@ add_library(largesteps_cloth
   src/continuous_collision.cpp
   src/filtered_pcg.cpp
   src/force_model.cpp
+  src/frame_budget.cpp
   src/implicit_euler.cpp
   src/integrator.cpp
   src/multigrid_preconditioner.cpp
@@ -28,6 +29,7 @@ add_library(largesteps_cloth
   src/shear_energy.cpp
   src/solver_settings.cpp
   src/step_profile.cpp
+  src/strain_limiter.cpp
   src/stretch_energy.cpp
   src/symmetric_block_matrix.cpp
   src/symplectic_euler.cpp

@@ -26,6 +26,7 @@ samples::SceneOptions contactOptions(int resolution) {
 
 struct Watch {
   int failedFrames = 0, penetrations = 0, nonFinite = 0, intersections = 0;
+  int strainLimitedSteps = 0;
   double peakStrain = 0.0;
 };
 
@@ -41,6 +42,7 @@ Watch runWatching(engine::Scene& scene, int frames, bool checkIntersections,
     watch.penetrations += profile.penetrations;
     watch.nonFinite += cloth.state().positions.allFinite() ? 0 : 1;
     watch.peakStrain = std::max(watch.peakStrain, profile.maxStrain);
+    watch.strainLimitedSteps += profile.strainLimitedSteps;
     if (checkIntersections)
       watch.intersections +=
           testing::countIntersectingTrianglePairs(cloth.asset(), cloth.state().positions);
@@ -169,6 +171,19 @@ TEST_CASE("a pleated sheet folds onto itself and two sheets fall onto each other
     engine::Scene scene = samples::buildTwoSheets(contactOptions(20));
     const Watch watch = runWatching(scene, 45, true);
     requireClean(watch);
+  }
+  SECTION("fold with strain limiting at work") {
+    // Bounds of 0.5% make the limiter correct steps of the fold (at the default 10% it has
+    // nothing to do here): its corrections come before the crossing checks, so the layers stay
+    // apart all the same.
+    samples::SceneOptions options = contactOptions(24);
+    options.cloth.material.maxStretch = 0.005;
+    options.cloth.material.maxCompression = 0.005;
+    engine::Scene scene = samples::buildFold(options);
+    const Watch watch = runWatching(scene, 45, true);
+    requireClean(watch);
+    CAPTURE(watch.peakStrain);
+    CHECK(watch.strainLimitedSteps > 0);
   }
 }
 

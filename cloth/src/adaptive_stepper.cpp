@@ -38,6 +38,14 @@ bool allFinite(const ClothState& state) {
   return state.positions.allFinite() && state.velocities.allFinite();
 }
 
+// The same inputs with other solver settings (the budget's allowance for one attempt).
+StepInputs withSolver(const StepInputs& inputs, const PcgSettings& solver) {
+  return StepInputs{inputs.asset,       inputs.forces,      inputs.masses,
+                    inputs.externalForce, inputs.constraints, inputs.positionCorrection,
+                    solver,             inputs.threads,     inputs.contacts,
+                    inputs.air,         inputs.strainBounds};
+}
+
 void advanceAnchors(std::vector<ParticleConstraint>& constraints, double stepSize) {
   for (ParticleConstraint& constraint : constraints) {
     constraint.anchor += stepSize * constraint.anchorVelocity;
@@ -49,24 +57,50 @@ void advanceAnchors(std::vector<ParticleConstraint>& constraints, double stepSiz
 FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& inputs,
                                       const StepperSettings& settings, double frameDuration,
                                       std::vector<ParticleConstraint>& constraints,
-                                      ClothState& state, ContactStage* contacts,
-                                      const ContactSettings* contactSettings) {
+                                      ClothState& state, const StepperContext& context) {
   FrameProfile frame;
   {
     // Timed in this scope so that the times are in `frame` before it is returned.
     StageTimer frameTimer(frame.msTotal);
     CpuTimer frameCpuTimer(frame.cpuMsTotal);
-    coverFrame(integrator, inputs, settings, frameDuration, constraints, state, contacts,
-               contactSettings, frame);
+    if (context.budget != nullptr)
+      context.budget->beginFrame();
+    coverFrame(integrator, inputs, settings, frameDuration, constraints, state, context, frame);
+    if (context.budget != nullptr && context.budgetSettings != nullptr &&
+        context.budgetSettings->budgetMs > 0.0) {
+      frame.budgetMs = context.budgetSettings->budgetMs;
+      frame.budgetMsUsed = context.budget->elapsedMs();
+      frame.overBudget = frame.budgetMsUsed > frame.budgetMs;
+    }
   }
   return frame;
+}
+
+void AdaptiveStepper::limitStrain(const StepInputs& attempt, std::size_t userConstraints,
+                                  const StepperSettings& settings, double h, StepProfile& step) {
+  if (!attempt.strainBounds.active())
+    return;
+  StageTimer timer(step.msLimit);
+  // The contact stage puts the contacts' constraints after the user's (contact_stage.h).
+  const StrainLimitResult result = limiter_.apply(
+      attempt.asset, attempt.masses, attempt.constraints, userConstraints, attempt.strainBounds,
+      settings.strainLimiting, attempt.forces.stretch.restU, attempt.forces.stretch.restV, h,
+      candidate_);
+  step.strainBeforeLimit = result.strainBefore;
+  step.limitSweeps = result.sweeps;
+  step.strainLimited = result.sweeps > 0 && !result.reverted;
 }
 
 void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& inputs,
                                  const StepperSettings& settings, double frameDuration,
                                  std::vector<ParticleConstraint>& constraints, ClothState& state,
-                                 ContactStage* contacts, const ContactSettings* contactSettings,
-                                 FrameProfile& frame) {
+                                 const StepperContext& context, FrameProfile& frame) {
+  ContactStage* contacts = context.contacts;
+  const ContactSettings* contactSettings = context.contactSettings;
+  FrameBudget* budget = context.budget;
+  const BudgetSettings noBudget;
+  const BudgetSettings& budgetSettings =
+      context.budgetSettings != nullptr ? *context.budgetSettings : noBudget;
   const double maxStep =
       settings.maxStepSize > 0.0 ? std::min(settings.maxStepSize, frameDuration) : frameDuration;
   const double floor = maxStep / std::ldexp(1.0, settings.maxHalvings);
@@ -84,46 +118,68 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
   }
   int contactRound = 0;
   double remaining = frameDuration;
+  // No step is shorter than the floor, not even the last of a frame: the targets of pins and
+  // contacts and the contact springs' stiffness m/h^2 divide by the step size, and a last step
+  // of 8e-8 s (what steps halved from a remainder left of a frame) threw a hammock's box and
+  // cloth apart. Less than a billionth of the frame left over is rounding.
+  const double sliver = 1e-9 * frameDuration;
   while (remaining > 0.0) {
+    // Plan: the stepper's size, then what the budget allows.
     double h = std::min(state.nextStepSize, remaining);
-    // Do not leave a sliver of the frame for a last tiny step.
-    if (remaining - h < 1e-9 * frameDuration)
+    // Never leave less than the smallest step for a last one: take it into this one.
+    if (remaining - h < floor)
       h = remaining;
-
     StepProfile step;
+    attemptSolver_ = inputs.solver;
+    if (budget != nullptr && settings.adaptive) {
+      const AttemptAllowance allowance = budget->allowance(budgetSettings, remaining, h, maxStep);
+      if (allowance.widened && contactRound == 0) {
+        h = remaining - allowance.stepSize < floor ? remaining : allowance.stepSize;
+        step.widened = true;
+      }
+      attemptSolver_.budgetIterations = allowance.iterations;
+      attemptSolver_.budgetTolerance = budgetSettings.budgetTolerance;
+      step.budgetIterations = allowance.iterations;
+    }
     step.stepSize = h;
     step.msCollide = pendingCollideMs;
     pendingCollideMs = 0.0;
+
+    // Solve.
+    const StepInputs plain = withSolver(inputs, attemptSolver_);
     const StretchMeasure* reference = &before_;
-    if (contacts != nullptr) {
-      double inputsMs = 0.0;
-      StepInputs attempt = [&] {
-        StageTimer timer(inputsMs);
-        return contacts->inputsFor(inputs, *contactSettings, state, h);
-      }();
-      step.msCollide += inputsMs;
-      integrator.step(attempt, state, h, candidate_, step);
+    double inputsMs = 0.0;
+    const StepInputs attempt = [&] {
+      if (contacts == nullptr)
+        return plain;
+      StageTimer timer(inputsMs);
+      return contacts->inputsFor(plain, *contactSettings, state, h);
+    }();
+    step.msCollide += inputsMs;
+    integrator.step(attempt, state, h, candidate_, step);
+    if (contacts != nullptr && attempt.positionCorrection.squaredNorm() > 0.0) {
       // The position correction y is a deliberate displacement (contacts put back at the
       // thickness, close pairs pushed apart), not a sign of instability, and it does not shrink
       // with the step: halving for it only drove contact scenes to the smallest step. The
       // change is measured from x0 + y, so it is what the step itself did. Not while the cloth
       // pushes a dynamic body: the small steps the full check asks for there are what keeps
       // the explicit coupling stable (the hammock's box was thrown without them).
-      if (!contacts->pushesBodies() && attempt.positionCorrection.squaredNorm() > 0.0) {
+      if (!contacts->pushesBodies()) {
         corrected_ = state.positions + attempt.positionCorrection;
         correctedStretch_.measure(inputs.asset, corrected_);
         reference = &correctedStretch_;
       }
-    } else {
-      integrator.step(inputs, state, h, candidate_, step);
     }
+
+    // Limit, then check.
     const bool finite = allFinite(candidate_);
     if (finite) {
+      limitStrain(attempt, inputs.constraints.size(), settings, h, step);
       after_.measure(inputs.asset, candidate_.positions);
       step.maxStretchChange = after_.maxChangeFrom(*reference);
     }
     const bool atFloor = h <= floor * (1.0 + 1e-12);
-    if (!finite) {
+    if (!finite || !allFinite(candidate_)) {
       step.verdict = StepVerdict::RejectedNonFinite;
     } else if (after_.maxStrain > settings.strainLimit) {
       step.verdict = StepVerdict::RejectedOverstretched;
@@ -136,7 +192,15 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     } else {
       step.verdict = StepVerdict::Accepted;
     }
-    if (contacts != nullptr && step.verdict == StepVerdict::Accepted) {
+    // The budget keeps a step that failed only its stretch check (strain limiting has taken its
+    // stretch back to the bound) when the halved steps would not fit, before contact is
+    // checked: contact is never traded.
+    if (step.verdict == StepVerdict::RejectedStretch && budget != nullptr && !atFloor &&
+        !budget->affords(budgetSettings, remaining, std::max(h / 2.0, floor)))
+      step.verdict = StepVerdict::AcceptedForBudget;
+    const bool kept = step.verdict == StepVerdict::Accepted ||
+                      step.verdict == StepVerdict::AcceptedForBudget;
+    if (contacts != nullptr && kept) {
       ContactStage::Outcome outcome = ContactStage::Outcome::Clear;
       {
         StageTimer timer(step.msCollide);
@@ -146,14 +210,21 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
         // Same size again, now holding the particles that would have entered an obstacle.
         step.verdict = StepVerdict::RejectedNewContacts;
         frame.add(step);
+        if (budget != nullptr)
+          budget->attempted(step.cgIterations);
         ++contactRound;
         continue;
       }
       if (outcome == ContactStage::Outcome::Crossing && settings.adaptive)
         step.verdict = StepVerdict::RejectedCrossing;
     }
+    if (budget != nullptr)
+      budget->attempted(step.cgIterations);
 
-    if (step.verdict != StepVerdict::Accepted && !atFloor && settings.adaptive) {
+    // Decide.
+    const bool accepted = step.verdict == StepVerdict::Accepted ||
+                          step.verdict == StepVerdict::AcceptedForBudget;
+    if (!accepted && !atFloor && settings.adaptive) {
       frame.add(step);
       state.nextStepSize = std::max(h / 2.0, floor);
       state.goodStepsInARow = 0;
@@ -173,7 +244,7 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
       break;
     }
     const bool passedChecks = step.verdict == StepVerdict::Accepted;
-    if (!passedChecks)
+    if (!accepted)
       step.verdict = StepVerdict::AcceptedAtFloor;
     if (contacts != nullptr) {
       StageTimer timer(step.msCollide);
@@ -181,14 +252,22 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     }
     frame.add(step);
     contactRound = 0;
-    const double goodSize = state.nextStepSize;
+    // The stepper's size for what follows: a widened step that passed its checks showed the
+    // larger size works; one kept for the budget asks for half its size, as a rejection would.
+    double nextSize = state.nextStepSize;
+    if (step.widened && passedChecks)
+      nextSize = h;
+    if (step.verdict == StepVerdict::AcceptedForBudget)
+      nextSize = std::max(h / 2.0, floor);
     std::swap(state, candidate_);
-    state.nextStepSize = goodSize;
+    state.nextStepSize = nextSize;
     // Only a step that passed its checks argues for a larger step.
     state.goodStepsInARow = passedChecks ? candidate_.goodStepsInARow + 1 : 0;
     std::swap(before_, after_);
     advanceAnchors(constraints, h);
     remaining -= h;
+    if (remaining < sliver)
+      remaining = 0.0;
     if (contacts != nullptr && remaining > 0.0) {
       StageTimer timer(pendingCollideMs);
       contacts->detect(inputs, *contactSettings, state);

@@ -33,14 +33,22 @@ FrameProfile Cloth::advance(double duration) {
                           settings_.solver,
                           threadsForParticles(settings_.threads, asset_->particleCount()),
                           nullptr,
-                          settings_.air.enabled ? &settings_.air : nullptr};
+                          settings_.air.enabled ? &settings_.air : nullptr,
+                          {settings_.material.maxStretch, settings_.material.maxCompression}};
   if (settings_.contact.selfContact && !contacts_.hasHierarchy()) {
     throw std::logic_error("cloth: self-contact is on but no triangle hierarchy was set");
   }
   const bool withContact = contacts_.active(settings_.contact);
+  StepperContext context;
+  if (withContact) {
+    context.contacts = &contacts_;
+    context.contactSettings = &settings_.contact;
+  }
+  context.budget = &budget_;
+  context.budgetSettings = &settings_.budget;
   FrameProfile frame =
       stepper_.advance(*integrator_, inputs, settings_.stepper, duration, constraints_, state_,
-                       withContact ? &contacts_ : nullptr, &settings_.contact);
+                       context);
   if (withContact) {
     const ContactCounts counts = contacts_.counts();
     frame.contacts = counts.obstacleContacts;

@@ -204,7 +204,7 @@ StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettin
   terms_.constraintImpulse = &impulse_;
   return StepInputs{inputs.asset,    inputs.forces,  inputs.masses,  inputs.externalForce,
                     stepConstraints_, correction_,   inputs.solver,  inputs.threads,
-                    &terms_,         inputs.air};
+                    &terms_,         inputs.air,     inputs.strainBounds};
 }
 
 ContactStage::Outcome ContactStage::check(const StepInputs& inputs,

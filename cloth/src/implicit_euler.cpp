@@ -56,6 +56,13 @@ void ImplicitEuler::step(const StepInputs& inputs, const ClothState& current, do
                                  inputs.solver, candidate.lastVelocityChange, &inputs.masses);
     profile.cgIterations = result.iterations;
     profile.cgResidual = result.relativeResidual;
+    // A solve that converged before the error estimate had its errorDelay iterations found the
+    // exact answer (a vanished residual, or nothing to solve).
+    const bool exact = result.converged && result.iterations < inputs.solver.errorDelay;
+    profile.solveError = exact ? 0.0
+                         : inputs.solver.stoppingRule == StoppingRule::EnergyError
+                             ? result.estimatedError
+                             : result.relativeResidual;
     profile.solveConverged = result.converged;
     if (inputs.contacts != nullptr && inputs.contacts->constraintImpulse != nullptr) {
       // What the constraints did: A dv - b, nonzero (beyond the tolerance) only along the

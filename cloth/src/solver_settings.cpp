@@ -8,6 +8,8 @@ namespace largesteps::cloth {
 StoppingTest::StoppingTest(const PcgSettings& settings, double reference)
     : rule_(settings.stoppingRule),
       toleranceSquared_(settings.tolerance * settings.tolerance),
+      budgetIterations_(settings.budgetIterations),
+      budgetToleranceSquared_(settings.budgetTolerance * settings.budgetTolerance),
       delay_(std::clamp(settings.errorDelay, 1, 16)),
       reference_(reference) {}
 
@@ -21,11 +23,17 @@ bool StoppingTest::afterStep(double alpha, double rho, double velocityChangeMass
     moved += window_[k];
   const double size = velocityChangeMassNormSquared;
   estimatedError_ = size > 0.0 ? std::sqrt(moved / size) : 1.0;
-  return rule_ == StoppingRule::EnergyError && moved <= toleranceSquared_ * size;
+  if (rule_ != StoppingRule::EnergyError)
+    return false;
+  return moved <= toleranceSquared_ * size ||
+         (pastAllowance() && moved <= budgetToleranceSquared_ * size);
 }
 
 bool StoppingTest::residualMet(double rho) const {
-  return rule_ == StoppingRule::Residual && rho <= toleranceSquared_ * reference_;
+  if (rule_ != StoppingRule::Residual)
+    return false;
+  return rho <= toleranceSquared_ * reference_ ||
+         (pastAllowance() && rho <= budgetToleranceSquared_ * reference_);
 }
 
 double StoppingTest::relativeResidual(double rho) const {

@@ -9,6 +9,7 @@ void FrameProfile::add(const StepProfile& step) {
   msAssembly += step.msAssembly;
   msSolve += step.msSolve;
   msIntegrate += step.msIntegrate;
+  msLimit += step.msLimit;
   msCollide += step.msCollide;
   if (step.verdict == StepVerdict::RejectedCrossing)
     ++crossingRejections;
@@ -18,9 +19,17 @@ void FrameProfile::add(const StepProfile& step) {
     case StepVerdict::AcceptedAtFloor:
       ++stepsAtFloor;
       [[fallthrough]];
+    case StepVerdict::AcceptedForBudget:
     case StepVerdict::Accepted:
       ++steps;
       smallestStep = (steps == 1) ? step.stepSize : std::min(smallestStep, step.stepSize);
+      solveErrorMax = std::max(solveErrorMax, step.solveError);
+      if (step.strainLimited) {
+        ++strainLimitedSteps;
+        strainBeforeLimitMax = std::max(strainBeforeLimitMax, step.strainBeforeLimit);
+      }
+      if (step.verdict == StepVerdict::AcceptedForBudget || step.widened)
+        ++subdivisionsRefused;
       break;
     default:
       ++rejected;

@@ -2,16 +2,15 @@
 
 namespace largesteps::engine {
 
-ClothComponent::ClothComponent(std::string name, std::unique_ptr<cloth::Cloth> cloth,
-                               double budgetMs)
-    : name_(std::move(name)), cloth_(std::move(cloth)), budgetMs_(budgetMs) {}
+ClothComponent::ClothComponent(std::string name, std::unique_ptr<cloth::Cloth> cloth)
+    : name_(std::move(name)), cloth_(std::move(cloth)) {}
 
 cloth::FrameProfile ClothComponent::tick(double framePeriod, const PhysicsWorld* world,
                                          double time) {
   if (world != nullptr)
     attachments_.update(*cloth_, *world, time, framePeriod);
   const cloth::FrameProfile profile = cloth_->advance(framePeriod);
-  lastFrameOverBudget_ = budgetMs_ > 0.0 && profile.cpuMsTotal > budgetMs_;
+  lastFrameOverBudget_ = profile.overBudget;
   if (lastFrameOverBudget_) ++framesOverBudget_;
   return profile;
 }

@@ -1,5 +1,6 @@
 #include "largesteps/engine/frame_loop.h"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "largesteps/engine/physics_world.h"
@@ -20,17 +21,39 @@ void FrameLoop::resumeAt(int frame) {
   frame_ = frame;
 }
 
+void FrameLoop::setHitch(int frame, double seconds) {
+  if (frame < 1) throw std::invalid_argument("frame loop: a hitch needs a frame of 1 or more");
+  if (!(seconds > 0.0) || !std::isfinite(seconds))
+    throw std::invalid_argument("frame loop: a hitch needs a positive, finite length");
+  hitches_[frame] = seconds;
+}
+
+double FrameLoop::frameLength(int frame) const {
+  const auto hitch = hitches_.find(frame);
+  return hitch != hitches_.end() ? hitch->second : framePeriod_;
+}
+
+double FrameLoop::time() const {
+  // Without hitches this is frame x period exactly, as it always was.
+  double time = frame_ * framePeriod_;
+  for (const auto& [frame, seconds] : hitches_) {
+    if (frame <= frame_) time += seconds - framePeriod_;
+  }
+  return time;
+}
+
 FrameRecord FrameLoop::tick() {
   FrameRecord record;
   const double start = time();
+  const double length = frameLength(frame_ + 1);
   if (world_ != nullptr)
-    world_->beginFrame(start, framePeriod_);
+    world_->beginFrame(start, length);
   for (const auto& component : components_) {
-    const cloth::FrameProfile profile = component->tick(framePeriod_, world_, start);
+    const cloth::FrameProfile profile = component->tick(length, world_, start);
     record.components.push_back({component.get(), profile, component->lastFrameOverBudget()});
   }
   if (world_ != nullptr)
-    world_->endFrame(start, framePeriod_);
+    world_->endFrame(start, length);
   ++frame_;
   record.frame = frame_;
   record.time = time();

@@ -41,6 +41,12 @@ RunStatistics RunRecorder::statistics() const {
     s.msTotal += f.cpuMsTotal;
     s.msWallTotal += f.msTotal;
     s.peakStrain = std::max(s.peakStrain, f.maxStrain);
+    s.strainLimitedSteps += f.strainLimitedSteps;
+    s.peakStrainBeforeLimit = std::max(s.peakStrainBeforeLimit, f.strainBeforeLimitMax);
+    s.budgetMs = std::max(s.budgetMs, f.budgetMs);
+    s.budgetMsUsedMax = std::max(s.budgetMsUsedMax, f.budgetMsUsed);
+    s.solveErrorMax = std::max(s.solveErrorMax, f.solveErrorMax);
+    s.subdivisionsRefused += f.subdivisionsRefused;
     total.push_back(f.cpuMsTotal);
     wall.push_back(f.msTotal);
     forces.push_back(f.msForces);

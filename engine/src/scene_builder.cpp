@@ -124,6 +124,7 @@ cloth::ClothSettings settingsOf(const SceneDescription& scene, const ClothDescri
   settings.stepper = cloth.solver.stepper;
   settings.gravity = scene.gravity;
   settings.threads = cloth.solver.threads;
+  settings.budget.budgetMs = cloth.solver.budgetMs;
   settings.contact = cloth.contact;
   const WindDescription& wind = scene.wind;
   cloth::AirSettings& air = settings.air;
@@ -153,7 +154,7 @@ void addCloth(Scene& scene, const SceneDescription& description, int index) {
     simulated->setTriangleHierarchy(std::make_unique<fcl_backend::FclTriangleHierarchy>(*asset));
   for (const cloth::Index p : holds.pins) simulated->pin(p);
   ClothComponent& component = scene.loop->add(
-      std::make_unique<ClothComponent>(cloth.name, std::move(simulated), cloth.solver.budgetMs));
+      std::make_unique<ClothComponent>(cloth.name, std::move(simulated)));
   for (const ClothHolds::Attachment& attachment : holds.attachments) {
     for (const cloth::Index p : attachment.particles)
       component.attachments().attach(component.cloth(), p, attachment.body, *scene.world);

@@ -47,6 +47,11 @@ cloth::ClothMaterial readMaterial(const Value& value) {
   }
   d.stretchU = material.number("stretchU", d.stretchU, Range::positive());
   d.stretchV = material.number("stretchV", d.stretchV, Range::positive());
+  d.maxStretch = material.number("maxStretch", d.maxStretch,
+                                 Range::between(0.0, 1.0, "dimensionless; 0: off"));
+  d.maxCompression = material.number("maxCompression", d.maxCompression,
+                                     Range{.min = 0.0, .max = 1.0, .excludeMax = true,
+                                           .unit = "dimensionless; 0: off"});
   material.finish();
   return d;
 }

@@ -131,6 +131,7 @@ nlohmann::json number(double value, bool valid = true) {
 
 BenchOptions parseBenchOptions(const std::vector<std::string>& list) {
   ArgumentList arguments("bench", list);
+  RunConditions conditions;
   BenchOptions bench;
   while (!arguments.done()) {
     const std::string flag = arguments.take();
@@ -156,10 +157,16 @@ BenchOptions parseBenchOptions(const std::vector<std::string>& list) {
       bench.eigen = true;
     } else if (flag == "--preconditioner" || flag == "--stopping" || flag == "--paper-solver") {
       arguments.fail(flag + " is not a bench flag: the bench runs both solvers itself");
-    } else if (!parseSceneFlag(flag, arguments, bench.scene)) {
+    } else if (flag == "--budget" || flag == "--hitch") {
+      arguments.fail(flag + " is not a bench flag: `largesteps budget` runs the budget bench");
+    } else if (!parseSceneFlag(flag, arguments, bench.scene, conditions)) {
       arguments.fail("unknown argument '" + flag + "'");
     }
   }
+  // Strain limiting's bounds go to the bench's sheets like any other material setting.
+  if (conditions.maxStretch) bench.scene.cloth.material.maxStretch = *conditions.maxStretch;
+  if (conditions.maxCompression)
+    bench.scene.cloth.material.maxCompression = *conditions.maxCompression;
   if (bench.scene.cloth.integrator != cloth::IntegratorKind::ImplicitEuler) {
     arguments.fail("--integrator: the bench times the implicit integrator's solvers only");
   }

@@ -64,7 +64,7 @@ ChartResult writeFrameTimeChart(const std::vector<cloth::FrameProfile>& frames,
          << "set key outside right top vertical\n"
          << "set style fill solid 0.85 noborder\nset boxwidth 0.9 relative\n"
          << "set grid ytics\nset xtics out nomirror\nset yrange [0:*]\n"
-         << "set xrange [0.5:" << frames.size() + 0.5 << "]\n"
+         << "set xrange [0.5:" << static_cast<double>(frames.size()) + 0.5 << "]\n"
          << "set arrow from graph 0, first " << median << " to graph 1, first " << median
          << " nohead dt 2 lc rgb '#333333'\n"
          << "set label '" << medianText << "' at graph 0.99, first " << median

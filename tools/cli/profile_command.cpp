@@ -19,6 +19,7 @@ namespace {
 struct ProfileOptions {
   std::string scene;
   samples::SceneOptions sceneOptions;
+  RunConditions conditions;
   std::filesystem::path outputDirectory;
   int worstFrames = 5;
   bool chart = true;
@@ -29,7 +30,7 @@ ProfileOptions parseProfileOptions(const std::vector<std::string>& list) {
   ProfileOptions options;
   while (!arguments.done()) {
     const std::string flag = arguments.take();
-    if (parseSceneFlag(flag, arguments, options.sceneOptions)) continue;
+    if (parseSceneFlag(flag, arguments, options.sceneOptions, options.conditions)) continue;
     if (flag == "--out") {
       options.outputDirectory = arguments.value(flag);
     } else if (flag == "--worst") {
@@ -71,7 +72,7 @@ void printSeries(const Series& series, double totalWall, bool shares) {
 
 int profileCommand(const std::vector<std::string>& list) {
   const ProfileOptions options = parseProfileOptions(list);
-  LoadedScene loaded = loadScene(options.scene, options.sceneOptions);
+  LoadedScene loaded = loadScene(options.scene, options.sceneOptions, options.conditions);
   engine::Scene& scene = loaded.scene;
   std::filesystem::create_directories(options.outputDirectory);
   engine::StatsWriter stats(options.outputDirectory / "stats.csv");

@@ -22,9 +22,9 @@ namespace {
 struct RunOptions {
   std::string sceneName;
   samples::SceneOptions scene;
+  RunConditions conditions;
   std::filesystem::path outputDirectory;
   bool writeObj = false;
-  double budgetMs = 0.0;
   bool quiet = false;
   bool render = true;  // when the scene has a camera (every built-in scene and scene file has)
   int width = 0, height = 0;  // 0: the scene's size
@@ -51,13 +51,11 @@ RunOptions parseRunOptions(const std::vector<std::string>& list) {
   RunOptions options;
   while (!arguments.done()) {
     const std::string flag = arguments.take();
-    if (parseSceneFlag(flag, arguments, options.scene)) continue;
+    if (parseSceneFlag(flag, arguments, options.scene, options.conditions)) continue;
     if (flag == "--out") {
       options.outputDirectory = arguments.value(flag);
     } else if (flag == "--obj") {
       options.writeObj = true;
-    } else if (flag == "--budget") {
-      options.budgetMs = arguments.number(flag, 0.0, 1e6);
     } else if (flag == "--quiet") {
       options.quiet = true;
     } else if (flag == "--no-render") {
@@ -113,8 +111,13 @@ void printSummary(const engine::Scene& scene, const cloth::Cloth& cloth,
   }
   std::printf("  strain        final %.4f, peak %.4f (largest | |w| - 1 |)\n", s.finalStrain,
               s.peakStrain);
-  if (options.budgetMs > 0.0) {
-    std::printf("  budget        %.3f ms: %d frames over\n", options.budgetMs, s.framesOverBudget);
+  std::printf("  strain limit  %d steps corrected, largest strain before it %.4f\n",
+              s.strainLimitedSteps, s.peakStrainBeforeLimit);
+  if (s.budgetMs > 0.0) {
+    std::printf("  budget        %.3f ms: %d frames over (worst %.3f ms); gave up: solves to %.3f "
+                "estimated error, %d subdivisions refused\n",
+                s.budgetMs, s.framesOverBudget, s.budgetMsUsedMax, s.solveErrorMax,
+                s.subdivisionsRefused);
   }
   std::printf("  output        %s%s\n", (options.outputDirectory / "stats.csv").string().c_str(),
               options.writeObj ? " and frame_NNNN.obj" : "");
@@ -124,10 +127,8 @@ void printSummary(const engine::Scene& scene, const cloth::Cloth& cloth,
 
 int runCommand(const std::vector<std::string>& list) {
   const RunOptions options = parseRunOptions(list);
-  LoadedScene loaded = loadScene(options.sceneName, options.scene);
+  LoadedScene loaded = loadScene(options.sceneName, options.scene, options.conditions);
   engine::Scene& scene = loaded.scene;
-  engine::ClothComponent& component = *scene.loop->components().front();
-  if (options.budgetMs > 0.0) component.setBudgetMs(options.budgetMs);
   // A resumed run covers the frames after the snapshot's; stats.csv and the OBJs keep the frame
   // numbers of the run it continues.
   if (!options.resume.empty()) {
@@ -197,7 +198,7 @@ int runCommand(const std::vector<std::string>& list) {
   progress.finish();
   const engine::RunStatistics statistics = recorder.statistics();
   if (!options.quiet) {
-    printSummary(scene, component.cloth(), statistics, options);
+    printSummary(scene, scene.loop->components().front()->cloth(), statistics, options);
     if (renderer != nullptr) {
       std::printf("  rendering     %d frames of %dx%d, median %.1f ms a frame (apart from the "
                   "simulation), into frame_NNNN.png\n",

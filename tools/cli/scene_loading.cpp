@@ -23,20 +23,38 @@ std::string sceneStem(const std::string& scene) {
   return std::filesystem::path(scene).stem().string();
 }
 
-LoadedScene loadScene(const std::string& scene, const samples::SceneOptions& options) {
+namespace {
+
+void applyConditions(const RunConditions& conditions, double& budgetMs,
+                     cloth::ClothMaterial& material) {
+  if (conditions.budgetMs) budgetMs = *conditions.budgetMs;
+  if (conditions.maxStretch) material.maxStretch = *conditions.maxStretch;
+  if (conditions.maxCompression) material.maxCompression = *conditions.maxCompression;
+}
+
+}  // namespace
+
+LoadedScene loadScene(const std::string& scene, const samples::SceneOptions& options,
+                      const RunConditions& conditions) {
   LoadedScene loaded;
   if (isSceneFile(scene)) {
     loaded.look = engine::loadSceneFile(scene);
     if (options.frames > 0) loaded.look.frames = options.frames;
     if (options.framesPerSecond > 0.0) loaded.look.framesPerSecond = options.framesPerSecond;
+    for (engine::ClothDescription& cloth : loaded.look.cloths)
+      applyConditions(conditions, cloth.solver.budgetMs, cloth.material);
     loaded.scene = engine::buildScene(loaded.look);
     loaded.fromFile = true;
-    return loaded;
+  } else {
+    const samples::BuiltInScene& builtIn = *samples::findBuiltInScene(scene);
+    samples::SceneOptions built = options;
+    applyConditions(conditions, built.cloth.budget.budgetMs, built.cloth.material);
+    loaded.scene = builtIn.build(built);
+    loaded.look.name = builtIn.name;
+    loaded.look.camera = builtIn.camera;
   }
-  const samples::BuiltInScene& builtIn = *samples::findBuiltInScene(scene);
-  loaded.scene = builtIn.build(options);
-  loaded.look.name = builtIn.name;
-  loaded.look.camera = builtIn.camera;
+  for (const auto& [frame, seconds] : conditions.hitches)
+    loaded.scene.loop->setHitch(frame, seconds);
   return loaded;
 }
 

@@ -8,6 +8,7 @@
 #include "arguments.h"
 #include "largesteps/engine/scene.h"
 #include "largesteps/engine/scene_description.h"
+#include "scene_options.h"
 #include "scenes/built_in_scenes.h"
 
 namespace largesteps::tools {
@@ -27,8 +28,9 @@ void checkSceneExists(const std::string& scene, const ArgumentList& arguments);
 // The name to use for output folders: the scene's name, or the file name without extension.
 std::string sceneStem(const std::string& scene);
 // Builds the scene. For a scene file, options.frames and options.framesPerSecond (when set)
-// override the file's; the file's own settings stand for everything else. Throws
-// engine::SceneFileError for a bad file.
-LoadedScene loadScene(const std::string& scene, const samples::SceneOptions& options);
+// override the file's, and so do the run conditions (for every cloth); the file's own settings
+// stand for everything else. Throws engine::SceneFileError for a bad file.
+LoadedScene loadScene(const std::string& scene, const samples::SceneOptions& options,
+                      const RunConditions& conditions = {});
 
 }  // namespace largesteps::tools

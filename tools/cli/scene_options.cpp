@@ -1,5 +1,7 @@
 #include "scene_options.h"
 
+#include <cstdio>
+
 namespace largesteps::tools {
 
 const char* const kSceneFlagsHelp =
@@ -28,11 +30,42 @@ const char* const kSceneFlagsHelp =
     "  --thickness T         cloth thickness for cloth-cloth contact, m (default 0.004)\n"
     "  --friction MU         Coulomb friction of the scene's obstacles (default: the scene's)\n"
     "  --slope DEGREES       the tilt of the slope scene's box (default 20)\n"
-    "  --uncoupled           the hammock's box is not pushed by the cloth\n";
+    "  --uncoupled           the hammock's box is not pushed by the cloth\n"
+    "  --budget MS           CPU ms per frame each cloth keeps to (0: none; frame_budget.h)\n"
+    "  --hitch FRAME:MS      frame FRAME lasts MS ms of simulated time (a game's stall);\n"
+    "                        may be given several times\n"
+    "  --max-stretch S       strain limiting: largest stretch |w| - 1 a step leaves (0.1; 0: off)\n"
+    "  --max-compression S   strain limiting: largest compression (0.1; 0: off)\n";
+
+namespace {
+
+// --hitch FRAME:MS, frame 1 to 1e6, 0.001 to 60,000 ms.
+std::pair<int, double> parseHitch(const std::string& flag, ArgumentList& arguments) {
+  const std::string value = arguments.value(flag);
+  int frame = 0;
+  double milliseconds = 0.0;
+  char end = 0;
+  if (std::sscanf(value.c_str(), "%d:%lf%c", &frame, &milliseconds, &end) != 2 || frame < 1 ||
+      frame > 1000000 || !(milliseconds >= 0.001) || !(milliseconds <= 60000.0)) {
+    arguments.fail(flag + " expects FRAME:MS (a frame of 1 or more and 0.001 to 60000 ms), got '" +
+                   value + "'");
+  }
+  return {frame, 1e-3 * milliseconds};
+}
+
+}  // namespace
 
 bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
-                    samples::SceneOptions& options) {
-  if (flag == "--res") {
+                    samples::SceneOptions& options, RunConditions& conditions) {
+  if (flag == "--budget") {
+    conditions.budgetMs = arguments.number(flag, 0.0, 1e6);
+  } else if (flag == "--hitch") {
+    conditions.hitches.push_back(parseHitch(flag, arguments));
+  } else if (flag == "--max-stretch") {
+    conditions.maxStretch = arguments.number(flag, 0.0, 1.0);
+  } else if (flag == "--max-compression") {
+    conditions.maxCompression = arguments.number(flag, 0.0, 0.99);
+  } else if (flag == "--res") {
     options.resolution = arguments.wholeNumber(flag, 3, 256);
   } else if (flag == "--frames") {
     options.frames = arguments.wholeNumber(flag, 1, 9999);  // frame_NNNN.obj

@@ -1,15 +1,29 @@
 #pragma once
 // Flags shared by every command that builds a scene.
 
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "arguments.h"
 #include "scenes/built_in_scenes.h"
 
 namespace largesteps::tools {
 
-// Consumes `flag` and its value into `options` when it is a scene flag; false otherwise.
-bool parseSceneFlag(const std::string& flag, ArgumentList& arguments, samples::SceneOptions& options);
+// What the command line says of a run beyond samples::SceneOptions: settings that apply to the
+// cloths of a scene file too (the file decides everything else), and frame hitches.
+struct RunConditions {
+  std::optional<double> budgetMs;      // CPU ms per frame for every cloth (0: none)
+  std::optional<double> maxStretch;    // strain limiting's bounds for every cloth
+  std::optional<double> maxCompression;
+  std::vector<std::pair<int, double>> hitches;  // (frame, seconds): that frame lasts this long
+};
+
+// Consumes `flag` and its value into `options` or `conditions` when it is a scene flag; false
+// otherwise.
+bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
+                    samples::SceneOptions& options, RunConditions& conditions);
 
 // The help text of those flags.
 extern const char* const kSceneFlagsHelp;

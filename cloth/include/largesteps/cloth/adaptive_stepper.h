@@ -18,11 +18,24 @@
 // springs from it; a candidate that moved particles into an obstacle is solved again at the
 // same size with them (up to ContactSettings::maxContactRounds times), and one that would let
 // a triangle cross another or a cloth edge pass through an obstacle is rejected and halved.
+//
+// An attempt, stage by stage:
+//   plan      the frame budget (frame_budget.h), if any, sets the step size and the solve's
+//             iteration allowance;
+//   solve     the integrator's step (forces, assembly, solve, integrate);
+//   limit     strain limiting takes every triangle's stretch back to the material's bound
+//             (strain_limiter.h), before any check, so the checks see what would be kept;
+//   check     finite, within strainLimit, solved, the stretch change, then contact;
+//   decide    accept, solve again with new contacts, or halve; a step that failed only the
+//             stretch-change check is kept instead of halved when the budget cannot pay for
+//             the smaller steps (StepVerdict::AcceptedForBudget).
 
 #include <vector>
 
 #include "largesteps/cloth/contact_stage.h"
+#include "largesteps/cloth/frame_budget.h"
 #include "largesteps/cloth/integrator.h"
+#include "largesteps/cloth/strain_limiter.h"
 
 namespace largesteps::cloth {
 
@@ -41,6 +54,7 @@ struct StepperSettings {
   // false: fixed steps of maxStepSize with no retries, for comparisons; every step that is
   // finite and within strainLimit is accepted, any other fails the frame as at the floor.
   bool adaptive = true;
+  StrainLimitSettings strainLimiting;
 };
 
 // Per-triangle stretch (|wu|, |wv|) of a state, and the largest strain | |w| - 1 |.
@@ -51,25 +65,39 @@ struct StretchMeasure {
   double maxChangeFrom(const StretchMeasure& before) const;
 };
 
+// What a frame of the stepper works with besides the integrator and the state. Borrowed.
+struct StepperContext {
+  // Contact (null: none); contactSettings must be given with it.
+  ContactStage* contacts = nullptr;
+  const ContactSettings* contactSettings = nullptr;
+  // The frame budget and its settings (null: no budget). The budget is timed and learns on
+  // every frame, also with budgetMs 0, so a budget set later starts with a trained model.
+  FrameBudget* budget = nullptr;
+  const BudgetSettings* budgetSettings = nullptr;
+};
+
 class AdaptiveStepper {
  public:
-  // `contacts` may be null (no contact); `contactSettings` must be given with it.
   FrameProfile advance(Integrator& integrator, const StepInputs& inputs,
                        const StepperSettings& settings, double frameDuration,
                        std::vector<ParticleConstraint>& constraints, ClothState& state,
-                       ContactStage* contacts = nullptr,
-                       const ContactSettings* contactSettings = nullptr);
+                       const StepperContext& context = {});
 
  private:
   void coverFrame(Integrator& integrator, const StepInputs& inputs, const StepperSettings& settings,
                   double frameDuration, std::vector<ParticleConstraint>& constraints,
-                  ClothState& state, ContactStage* contacts,
-                  const ContactSettings* contactSettings, FrameProfile& frame);
+                  ClothState& state, const StepperContext& context, FrameProfile& frame);
+  // The limit stage: strain-limits candidate_ after a step of h; the first `userConstraints` of
+  // the attempt's constraints are the user's, the rest contacts.
+  void limitStrain(const StepInputs& attempt, std::size_t userConstraints,
+                   const StepperSettings& settings, double h, StepProfile& step);
 
   ClothState candidate_;
   StretchMeasure before_, after_;
   Vector corrected_;                  // x0 + y of the attempt
   StretchMeasure correctedStretch_;   // its stretch, what a step with contact is measured from
+  StrainLimiter limiter_;
+  PcgSettings attemptSolver_;         // the solver settings with the budget's allowance
 };
 
 }  // namespace largesteps::cloth

@@ -21,6 +21,7 @@
 #include "largesteps/cloth/cloth_snapshot.h"
 #include "largesteps/cloth/cloth_state.h"
 #include "largesteps/cloth/constraints.h"
+#include "largesteps/cloth/frame_budget.h"
 #include "largesteps/cloth/integrator.h"
 #include "largesteps/cloth/material.h"
 #include "largesteps/cloth/solver_settings.h"
@@ -40,6 +41,8 @@ struct ClothSettings {
   ContactSettings contact;
   // Drag and lift against a gusty wind; off by default (air.enabled).
   AirSettings air;
+  // The per-frame CPU budget (frame_budget.h); budget.budgetMs 0 (the default) is no budget.
+  BudgetSettings budget;
 };
 
 class Cloth {
@@ -64,6 +67,12 @@ class Cloth {
   }
   bool hasTriangleHierarchy() const { return contacts_.hasHierarchy(); }
   ContactSettings& contactSettings() { return settings_.contact; }
+  // The budget of every following frame (ms of CPU per frame; 0: none).
+  void setBudgetMs(double budgetMs) { settings_.budget.budgetMs = budgetMs; }
+  // The clock the budget reads (borrowed; null: the CPU time of the calling thread). A
+  // WorkClock makes a budgeted run reproducible bit for bit.
+  void setBudgetClock(BudgetClock* clock) { budget_.setClock(clock); }
+  const FrameBudget& budget() const { return budget_; }
 
   const ClothAsset& asset() const { return *asset_; }
   const ClothSettings& settings() const { return settings_; }
@@ -92,6 +101,7 @@ class Cloth {
   std::unique_ptr<Integrator> integrator_;
   AdaptiveStepper stepper_;
   ContactStage contacts_;
+  FrameBudget budget_;
 };
 
 }  // namespace largesteps::cloth

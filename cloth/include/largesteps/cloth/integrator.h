@@ -15,6 +15,7 @@
 #include "largesteps/cloth/force_model.h"
 #include "largesteps/cloth/solver_settings.h"
 #include "largesteps/cloth/step_profile.h"
+#include "largesteps/cloth/strain_limiter.h"
 
 namespace largesteps::cloth {
 
@@ -35,6 +36,9 @@ struct StepInputs {
   // state and time (ClothState::time). The implicit step adds the drag's velocity Jacobian to A,
   // the explicit one the force alone.
   const AirSettings* air = nullptr;
+  // The material's strain bounds: the stepper limits every candidate to them
+  // (strain_limiter.h); zero bounds: no strain limiting.
+  StrainBounds strainBounds;
 };
 
 class Integrator {

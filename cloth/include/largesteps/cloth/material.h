@@ -18,6 +18,13 @@ struct ClothMaterial {
   double bendDampingRatio = 0.02;     ///< s
   double stretchU = 1.0;  ///< bu: rest length factor along u (< 1 shrinks, > 1 lengthens)
   double stretchV = 1.0;  ///< bv: rest length factor along v
+  // Strain limiting (strain_limiter.h): no step leaves a triangle stretched along u or v by more
+  // than maxStretch, or compressed by more than maxCompression (|w| / rest - 1, dimensionless;
+  // 0.1 is 10%). Real fabric barely stretches under its own weight, so the solver's own
+  // stiffness keeps it far inside these almost everywhere; the bounds take out the spikes of an
+  // impact without a smaller step. 0 turns a side off.
+  double maxStretch = 0.10;      ///< dimensionless
+  double maxCompression = 0.10;  ///< dimensionless
 };
 
 }  // namespace largesteps::cloth

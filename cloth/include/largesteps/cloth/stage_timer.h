@@ -7,6 +7,13 @@
 
 namespace largesteps::cloth {
 
+// CPU time of the calling thread, ms since an arbitrary origin.
+inline double threadCpuMilliseconds() {
+  timespec time{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &time);
+  return 1e3 * double(time.tv_sec) + 1e-6 * double(time.tv_nsec);
+}
+
 class StageTimer {
  public:
   explicit StageTimer(double& milliseconds)
@@ -26,17 +33,13 @@ class StageTimer {
 
 class CpuTimer {
  public:
-  explicit CpuTimer(double& milliseconds) : milliseconds_(milliseconds), start_(now()) {}
-  ~CpuTimer() { milliseconds_ += now() - start_; }
+  explicit CpuTimer(double& milliseconds)
+      : milliseconds_(milliseconds), start_(threadCpuMilliseconds()) {}
+  ~CpuTimer() { milliseconds_ += threadCpuMilliseconds() - start_; }
   CpuTimer(const CpuTimer&) = delete;
   CpuTimer& operator=(const CpuTimer&) = delete;
 
  private:
-  static double now() {
-    timespec time{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &time);
-    return 1e3 * double(time.tv_sec) + 1e-6 * double(time.tv_nsec);
-  }
   double& milliseconds_;
   double start_;
 };

@@ -1,7 +1,7 @@
 #pragma once
 // A cloth in the engine's frame loop: a named cloth::Cloth, the pins that attach it to rigid
-// bodies, and its per-frame CPU budget (ms of CPU time on the thread that advances it; a frame
-// over it is counted, nothing more yet).
+// bodies, and the count of its frames over their CPU budget. The budget itself is the cloth's
+// (ClothSettings::budget, kept by its stepper: frame_budget.h).
 
 #include <memory>
 #include <string>
@@ -13,7 +13,7 @@ namespace largesteps::engine {
 
 class ClothComponent {
  public:
-  ClothComponent(std::string name, std::unique_ptr<cloth::Cloth> cloth, double budgetMs = 0.0);
+  ClothComponent(std::string name, std::unique_ptr<cloth::Cloth> cloth);
 
   // Advances the cloth by exactly one frame and records the frame against the budget. With a
   // world, the attached pins first follow their bodies over the frame [time, time + period].
@@ -25,8 +25,8 @@ class ClothComponent {
   const std::string& name() const { return name_; }
   cloth::Cloth& cloth() { return *cloth_; }
   const cloth::Cloth& cloth() const { return *cloth_; }
-  double budgetMs() const { return budgetMs_; }  // 0: no budget
-  void setBudgetMs(double budgetMs) { budgetMs_ = budgetMs; }
+  double budgetMs() const { return cloth_->settings().budget.budgetMs; }  // 0: no budget
+  void setBudgetMs(double budgetMs) { cloth_->setBudgetMs(budgetMs); }
   bool lastFrameOverBudget() const { return lastFrameOverBudget_; }
   int framesOverBudget() const { return framesOverBudget_; }
   // The budget counts of a run continued from a snapshot (scene_snapshot.h).
@@ -39,7 +39,6 @@ class ClothComponent {
   std::string name_;
   std::unique_ptr<cloth::Cloth> cloth_;
   BodyAttachments attachments_;
-  double budgetMs_ = 0.0;
   bool lastFrameOverBudget_ = false;
   int framesOverBudget_ = 0;
 };

@@ -24,6 +24,13 @@ struct RunStatistics {
   // steps halved for a crossing, and the worst count of particles inside an obstacle.
   int maxContacts = 0, maxSelfContacts = 0, crossingRejections = 0, maxPenetrations = 0;
   double peakStrain = 0.0, finalStrain = 0.0;
+  // Strain limiting: steps it corrected, and the largest strain it found before correcting.
+  int strainLimitedSteps = 0;
+  double peakStrainBeforeLimit = 0.0;
+  // The budget (frame_budget.h): the largest budget of a frame (0: none), the largest cost by
+  // the budget's clock, the loosest solve accepted and the subdivisions refused over the run.
+  double budgetMs = 0.0, budgetMsUsedMax = 0.0, solveErrorMax = 0.0;
+  int subdivisionsRefused = 0;
 
   double stepsPerFrame() const { return frames > 0 ? double(steps) / frames : 0.0; }
   // Over every attempted step, rejected ones included.
