@@ -39,6 +39,7 @@ largesteps_add_scene_test(multigrid_test multigrid_test.cpp)
 largesteps_add_scene_test(prefiltered_pcg_test prefiltered_pcg_test.cpp)
 largesteps_add_scene_test(allocation_test allocation_test.cpp)
 largesteps_add_scene_test(strain_limiter_test strain_limiter_test.cpp)
+largesteps_add_scene_test(frame_budget_test frame_budget_test.cpp)
 
 if(TARGET largesteps)
   add_test(NAME command_line COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh

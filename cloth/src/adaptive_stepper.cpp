@@ -70,7 +70,8 @@ FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& 
         context.budgetSettings->budgetMs > 0.0) {
       frame.budgetMs = context.budgetSettings->budgetMs;
       frame.budgetMsUsed = context.budget->elapsedMs();
-      frame.overBudget = frame.budgetMsUsed > frame.budgetMs;
+      // A frame that spent exactly its budget (a work clock's sums round either way) kept it.
+      frame.overBudget = frame.budgetMsUsed > frame.budgetMs * (1.0 + 1e-9);
     }
   }
   return frame;
@@ -89,6 +90,7 @@ void AdaptiveStepper::limitStrain(const StepInputs& attempt, std::size_t userCon
   step.strainBeforeLimit = result.strainBefore;
   step.limitSweeps = result.sweeps;
   step.strainLimited = result.sweeps > 0 && !result.reverted;
+  step.withinBounds = !result.reverted;
 }
 
 void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& inputs,
@@ -133,12 +135,13 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     attemptSolver_ = inputs.solver;
     if (budget != nullptr && settings.adaptive) {
       const AttemptAllowance allowance = budget->allowance(budgetSettings, remaining, h, maxStep);
-      if (allowance.widened && contactRound == 0) {
+      // Never widened again in a frame that had to retry for what the budget does not trade:
+      // the wider step would meet the same crossing or the same violent stretch again.
+      if (allowance.widened && contactRound == 0 && frame.forcedRetries == 0) {
         h = remaining - allowance.stepSize < floor ? remaining : allowance.stepSize;
         step.widened = true;
       }
       attemptSolver_.budgetIterations = allowance.iterations;
-      attemptSolver_.budgetTolerance = budgetSettings.budgetTolerance;
       step.budgetIterations = allowance.iterations;
     }
     step.stepSize = h;
@@ -192,12 +195,17 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     } else {
       step.verdict = StepVerdict::Accepted;
     }
-    // The budget keeps a step that failed only its stretch check (strain limiting has taken its
-    // stretch back to the bound) when the halved steps would not fit, before contact is
-    // checked: contact is never traded.
+    // The budget keeps a step that failed only its stretch check when the halved steps would
+    // not fit, if strain limiting has taken its strain back within the material's bounds (one
+    // it could not bring back is halved, whatever the budget: the bounds are never traded), and
+    // before contact is checked: contact is never traded either.
     if (step.verdict == StepVerdict::RejectedStretch && budget != nullptr && !atFloor &&
-        !budget->affords(budgetSettings, remaining, std::max(h / 2.0, floor)))
-      step.verdict = StepVerdict::AcceptedForBudget;
+        !budget->affords(budgetSettings, remaining, std::max(h / 2.0, floor))) {
+      if (step.withinBounds)
+        step.verdict = StepVerdict::AcceptedForBudget;
+      else
+        ++frame.forcedRetries;
+    }
     const bool kept = step.verdict == StepVerdict::Accepted ||
                       step.verdict == StepVerdict::AcceptedForBudget;
     if (contacts != nullptr && kept) {

@@ -75,8 +75,14 @@ AttemptAllowance FrameBudget::allowance(const BudgetSettings& settings, double r
                                         double stepSize, double maxStep) {
   AttemptAllowance allowance;
   allowance.stepSize = stepSize;
-  if (!(settings.budgetMs > 0.0) || !model_.trained())
+  if (!(settings.budgetMs > 0.0))
     return allowance;
+  // Nothing learned yet (the cloth's first attempt, which pays for building the solver, is not
+  // learned from): the least the budget allows, once.
+  if (!model_.trained()) {
+    allowance.iterations = settings.minimumIterations;
+    return allowance;
+  }
   const double left = settings.budgetMs - elapsedMs();
   const double typical = std::max(model_.predict(model_.typicalIterations()), 1e-9);
   // Steps the stepper's size needs to finish the frame, and steps the budget can pay for at

@@ -9,7 +9,6 @@ StoppingTest::StoppingTest(const PcgSettings& settings, double reference)
     : rule_(settings.stoppingRule),
       toleranceSquared_(settings.tolerance * settings.tolerance),
       budgetIterations_(settings.budgetIterations),
-      budgetToleranceSquared_(settings.budgetTolerance * settings.budgetTolerance),
       delay_(std::clamp(settings.errorDelay, 1, 16)),
       reference_(reference) {}
 
@@ -25,15 +24,13 @@ bool StoppingTest::afterStep(double alpha, double rho, double velocityChangeMass
   estimatedError_ = size > 0.0 ? std::sqrt(moved / size) : 1.0;
   if (rule_ != StoppingRule::EnergyError)
     return false;
-  return moved <= toleranceSquared_ * size ||
-         (pastAllowance() && moved <= budgetToleranceSquared_ * size);
+  return moved <= toleranceSquared_ * size || pastAllowance();
 }
 
 bool StoppingTest::residualMet(double rho) const {
   if (rule_ != StoppingRule::Residual)
     return false;
-  return rho <= toleranceSquared_ * reference_ ||
-         (pastAllowance() && rho <= budgetToleranceSquared_ * reference_);
+  return rho <= toleranceSquared_ * reference_ || pastAllowance();
 }
 
 double StoppingTest::relativeResidual(double rho) const {

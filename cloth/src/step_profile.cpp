@@ -31,8 +31,16 @@ void FrameProfile::add(const StepProfile& step) {
       if (step.verdict == StepVerdict::AcceptedForBudget || step.widened)
         ++subdivisionsRefused;
       break;
-    default:
+    case StepVerdict::RejectedStretch:
       ++rejected;
+      break;
+    case StepVerdict::RejectedNonFinite:
+    case StepVerdict::RejectedOverstretched:
+    case StepVerdict::RejectedSolveFailed:
+    case StepVerdict::RejectedNewContacts:
+    case StepVerdict::RejectedCrossing:
+      ++rejected;
+      ++forcedRetries;
       break;
   }
 }

@@ -5,6 +5,7 @@ add_executable(largesteps
   arguments.cpp
   bench_command.cpp
   bench_measures.cpp
+  budget_command.cpp
   contact_bench.cpp
   frame_rendering.cpp
   frame_time_chart.cpp

@@ -11,5 +11,6 @@ int runCommand(const std::vector<std::string>& arguments);
 int benchCommand(const std::vector<std::string>& arguments);
 int toleranceCommand(const std::vector<std::string>& arguments);
 int profileCommand(const std::vector<std::string>& arguments);
+int budgetCommand(const std::vector<std::string>& arguments);
 
 }  // namespace largesteps::tools

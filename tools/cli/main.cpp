@@ -20,7 +20,7 @@ void printUsage(std::FILE* stream) {
                "  largesteps run SCENE [--res N] [--frames N] [--fps F] [--out DIR] [--obj]\n"
                "                 [--no-render] [--size WxH (the scene's, 1280x720)]\n"
                "                 [--integrator implicit|explicit] [--stiffness-scale S]\n"
-               "                 [--tolerance T] [--stretch-limit L] [--budget MS] [--quiet]\n"
+               "                 [--tolerance T] [--stretch-limit L] [--quiet]\n"
                "                 [--threads N] [--preconditioner block-jacobi|multigrid]\n"
                "                 [--stopping residual|error] [--paper-solver]\n"
                "                 [--snapshot-at N]... (write DIR/snapshot_NNNN.lss after frame N)\n"
@@ -38,8 +38,12 @@ void printUsage(std::FILE* stream) {
                "  largesteps profile SCENE [scene flags] [--out DIR] [--worst N (5)] [--no-chart]\n"
                "      runs without rendering; prints median, p95 and p99 ms per frame of every\n"
                "      stage and the worst frames, writes stats.csv and frame_times.png\n"
+               "  largesteps budget [--frames N (each scene's)] [--json FILE (output/budget.json)]\n"
+               "                 [--hitch-frame N (60)] [--hitch-ms MS (250)]\n"
+               "      the frame budget's benchmark, from the repository's root: the samples with\n"
+               "      and without a budget, a hitch in the budgeted cape, step counts\n"
                "  largesteps help\n"
-               "scene flags (run and bench):\n%s"
+               "scene flags (run, profile and bench; --budget and --hitch not for bench):\n%s"
                "SCENE is a built-in scene or a scene file (.json, docs/scene_format.md).\n"
                "scenes:\n",
                largesteps::tools::kSceneFlagsHelp);
@@ -63,6 +67,7 @@ int main(int argc, char** argv) {
     if (command == "bench") return largesteps::tools::benchCommand(arguments);
     if (command == "tolerance") return largesteps::tools::toleranceCommand(arguments);
     if (command == "profile") return largesteps::tools::profileCommand(arguments);
+    if (command == "budget") return largesteps::tools::budgetCommand(arguments);
     if (command == "help" || command == "--help" || command == "-h") {
       printUsage(stdout);
       return 0;

@@ -6,9 +6,11 @@
 // and a part per CG iteration) while it runs.
 //
 // What it trades, in this order, when the frame would go over:
-//   1. the solve's accuracy: past its iteration allowance the solve stops as soon as its error
-//      estimate is within budgetTolerance (0.3 by default; the default tolerance is 0.03), a
-//      truncated conjugate gradient from a cold start, which errs on the damped side;
+//   1. the solve's accuracy: the solve stops at its iteration allowance (never below
+//      minimumIterations) whatever its error, a conjugate gradient cut short from a cold start,
+//      which errs on the damped side (it minimises the energy norm of the error over a smaller
+//      space, so it underestimates dv); the step's checks and strain limiting keep it sound
+//      (a 1000 times stiffer sheet solved to 3 iterations a step stays within its bounds, tested);
 //   2. subdivision: a step that failed only the stretch-change check is kept (strain limiting
 //      has already taken its stretch back to the material's bound) instead of being halved, and
 //      steps are widened, up to one frame, when the rest of the frame cannot be covered in the
@@ -61,13 +63,8 @@ class WorkClock final : public BudgetClock {
 
 struct BudgetSettings {
   double budgetMs = 0.0;  // CPU ms per frame for this cloth; 0: no budget (the stepper as always)
-  // The loosest solve the budget accepts: the stopping rule's measure (the estimated relative
-  // error of dv, or the relative residual) at which a solve past its allowance may stop.
-  // Measured on the cape and the 32x32 sheet (README, "Budget"): 0.3 left dv within 4% of an
-  // exact solve, where the default 0.03 leaves 1-2%.
-  double budgetTolerance = 0.3;
-  // Iterations every solve may take whatever the budget says, so that the error estimate (which
-  // needs errorDelay iterations) exists.
+  // Iterations every solve may take whatever the budget says (the floor of the accuracy traded;
+  // the error estimate of the stopping rule needs errorDelay = 2 of them to exist).
   int minimumIterations = 3;
 };
 
@@ -96,7 +93,7 @@ struct StepCostModel {
 struct AttemptAllowance {
   double stepSize = 0.0;  // s, at least the stepper's own choice
   bool widened = false;   // larger than the stepper asked: a subdivision refused
-  int iterations = 0;     // CG iterations before the solve may stop at budgetTolerance; 0: any
+  int iterations = 0;     // the most CG iterations the solve may take; 0: no cap
 };
 
 class FrameBudget {

@@ -49,11 +49,11 @@ struct PcgSettings {
   // by frame 16), while from z it holds at one step per frame (README, "Warm start").
   bool warmStart = false;
   MultigridSettings multigrid;
-  // Set for one solve by the frame budget (frame_budget.h), not by a user: once this many
-  // iterations are done, the solve also stops as soon as the stopping rule's measure is within
-  // budgetTolerance. 0: no allowance, the tolerance alone decides.
+  // Set for one solve by the frame budget (frame_budget.h), not by a user: the solve stops after
+  // this many iterations at the latest, as a converged solve whatever its error (a conjugate
+  // gradient cut short from a cold start errs on the damped side; the step's own checks judge
+  // the result). 0: no allowance, the tolerance alone decides.
   int budgetIterations = 0;
-  double budgetTolerance = 0.3;
 
   // The paper's solver as the reference: block Jacobi, residual rule at 1e-2.
   static PcgSettings paper() {
@@ -79,10 +79,10 @@ class StoppingTest {
   StoppingTest(const PcgSettings& settings, double reference);
 
   // After the step dv += alpha p (rho = r^T s before it), with |dv|_m^2 after it: true when
-  // the EnergyError rule is met (or the budget's looser tolerance, past its allowance).
+  // the EnergyError rule is met (or the budget's allowance is spent).
   bool afterStep(double alpha, double rho, double velocityChangeMassNormSquared);
-  // With the new rho = r^T s: true when the Residual rule is met (or the budget's looser
-  // tolerance, past its allowance).
+  // With the new rho = r^T s: true when the Residual rule is met (or the budget's allowance is
+  // spent).
   bool residualMet(double rho) const;
   double relativeResidual(double rho) const;
   double estimatedError() const { return estimatedError_; }
@@ -93,7 +93,6 @@ class StoppingTest {
   StoppingRule rule_;
   double toleranceSquared_;
   int budgetIterations_;
-  double budgetToleranceSquared_;
   int delay_;
   double reference_;
   double window_[16] = {};

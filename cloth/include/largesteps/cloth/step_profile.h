@@ -42,6 +42,8 @@ struct StepProfile {
   double strainBeforeLimit = 0.0;
   int limitSweeps = 0;
   bool strainLimited = false;
+  // The candidate is within the material's strain bounds (or strain limiting is off).
+  bool withinBounds = true;
   double maxStretchChange = 0.0;  // largest | |w|new - |w|old | over triangles and directions
   StepVerdict verdict = StepVerdict::Accepted;
 };
@@ -77,6 +79,10 @@ struct FrameProfile {
   bool overBudget = false;
   double solveErrorMax = 0.0;
   int subdivisionsRefused = 0;
+  // Attempts thrown away for what the budget never trades (a non-finite or overstretched state,
+  // a failed solve, particles entering an obstacle, a crossing, a strain that limiting could
+  // not bring within the material's bounds): the reasons a budgeted frame may go over.
+  int forcedRetries = 0;
 
   void add(const StepProfile& step);
 };
