@@ -15,6 +15,7 @@ add_library(largesteps_cloth
   src/contact_stage.cpp
   src/continuous_collision.cpp
   src/filtered_pcg.cpp
+  src/gauss_seidel.cpp
   src/force_model.cpp
   src/implicit_euler.cpp
   src/integrator.cpp

@@ -36,6 +36,7 @@ largesteps_add_test(filtered_pcg_test filtered_pcg_test.cpp)
 largesteps_add_scene_test(determinism_test determinism_test.cpp)
 largesteps_add_scene_test(constraint_step_test constraint_step_test.cpp)
 largesteps_add_scene_test(multigrid_test multigrid_test.cpp)
+largesteps_add_test(gauss_seidel_test gauss_seidel_test.cpp)
 largesteps_add_scene_test(prefiltered_pcg_test prefiltered_pcg_test.cpp)
 largesteps_add_scene_test(allocation_test allocation_test.cpp)
 

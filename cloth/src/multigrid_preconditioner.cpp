@@ -9,39 +9,6 @@
 
 namespace largesteps::cloth {
 
-namespace {
-
-// t = E x over the extra blocks alone.
-void multiplyExtraBlocks(const BlockSparseMatrix& matrix, const Vector& vector, Vector& result) {
-  result.setZero();
-  for (const BlockSparseMatrix::ExtraBlock& extra : matrix.extraBlocks()) {
-    result.segment<3>(3 * extra.row) += extra.value * vector.segment<3>(3 * extra.column);
-  }
-}
-
-// r_i = b_i - t_i - sum_j A_ij x_j for row i (t: the extra blocks' product, or null).
-inline void rowResidual(const BlockSparsityPattern& pattern, const double* values, const double* b,
-                        const double* t, const double* x, Index i, double residual[3]) {
-  double r0 = b[3 * i], r1 = b[3 * i + 1], r2 = b[3 * i + 2];
-  if (t != nullptr) {
-    r0 -= t[3 * i];
-    r1 -= t[3 * i + 1];
-    r2 -= t[3 * i + 2];
-  }
-  for (Index slot = pattern.rowStart[i]; slot < pattern.rowStart[i + 1]; ++slot) {
-    const double* block = values + 9 * slot;
-    const double* xj = x + 3 * pattern.columns[slot];
-    r0 -= block[0] * xj[0] + block[1] * xj[1] + block[2] * xj[2];
-    r1 -= block[3] * xj[0] + block[4] * xj[1] + block[5] * xj[2];
-    r2 -= block[6] * xj[0] + block[7] * xj[1] + block[8] * xj[2];
-  }
-  residual[0] = r0;
-  residual[1] = r1;
-  residual[2] = r2;
-}
-
-}  // namespace
-
 void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> pattern,
                                     const MultigridSettings& settings) {
   builtFor_ = pattern;
@@ -62,21 +29,20 @@ void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> 
   position = positionOf_;
   while (true) {
     Level& level = levels_.emplace_back();
-    level.rows = stored->rows;
     level.matrix = BlockSparseMatrix(stored);
     level.colourStart = colourStart;
-    level.smootherInverse.assign(9 * static_cast<std::size_t>(level.rows), 0.0);
-    for (Vector* vector : {&level.rightHandSide, &level.solution, &level.extraProduct,
-                           &level.residual, &level.revisitRightHandSide, &level.correction}) {
-      vector->setZero(3 * level.rows);
+    level.resize();
+    for (Vector* vector : {&level.rightHandSide, &level.solution, &level.residual, &level.change,
+                           &level.revisitRightHandSide, &level.correction}) {
+      vector->setZero(3 * level.rows());
     }
-    if (level.rows <= settings.coarsestRows ||
+    if (level.rows() <= settings.coarsestRows ||
         static_cast<int>(levels_.size()) >= settings.maxLevels) {
       break;
     }
     Aggregation aggregation = aggregateByMatching(natural);
     // Stop when matching no longer shrinks the level (a mesh of isolated particles, say).
-    if (4 * aggregation.coarseCount > 3 * level.rows)
+    if (4 * aggregation.coarseCount > 3 * level.rows())
       break;
     BlockSparsityPattern coarseNatural = coarsePattern(natural, aggregation);
     std::vector<Index> coarseOrder = colourOrder(coarseNatural, colourStart);
@@ -85,7 +51,7 @@ void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> 
         renumber(coarseNatural, coarseOrder, coarsePosition, unusedSlots));
     // The aggregation in storage numbers on both sides.
     std::vector<Index> naturalAggregate = aggregation.aggregateOf;
-    for (Index k = 0; k < level.rows; ++k) {
+    for (Index k = 0; k < level.rows(); ++k) {
       aggregation.aggregateOf[k] = naturalAggregate[order[k]];
     }
     renameAggregates(aggregation, coarsePosition);
@@ -116,8 +82,8 @@ void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> 
   }
   // A dense factor only where it is small: when coarsening stopped early (a level cap, or a
   // mesh that does not aggregate) the last level is relaxed instead of solved.
-  denseCoarsest_ = levels_.back().rows <= kDenseCoarsestRows;
-  const Index coarsestSize = denseCoarsest_ ? 3 * levels_.back().rows : 0;
+  denseCoarsest_ = levels_.back().rows() <= kDenseCoarsestRows;
+  const Index coarsestSize = denseCoarsest_ ? 3 * levels_.back().rows() : 0;
   coarsest_.setZero(coarsestSize, coarsestSize);
   coarsestSolution_.setZero(coarsestSize);
 }
@@ -171,26 +137,7 @@ bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const Part
 
   bool invertible = true;
   for (Level& level : levels_) {
-    const BlockSparseMatrix& a = level.matrix;
-    extraNorm_.assign(level.rows, 0.0);
-    for (const BlockSparseMatrix::ExtraBlock& extra : a.extraBlocks()) {
-      extraNorm_[extra.row] += extra.value.norm();
-    }
-    const Index singular = static_cast<Index>(
-        parallelSum(threads_, level.rows, partials_, [&](Index begin, Index end) {
-          double count = 0.0;
-          for (Index i = begin; i < end; ++i) {
-            Matrix3 diagonal = a.diagonalBlock(i);
-            diagonal.diagonal().array() += extraNorm_[i];
-            const Matrix3 inverse = diagonal.inverse();
-            if (!inverse.allFinite())
-              count += 1.0;
-            Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(level.smootherInverse.data() +
-                                                                     9 * i) = inverse;
-          }
-          return count;
-        }));
-    if (singular > 0)
+    if (!level.updateInverse(threads_, partials_))
       invertible = false;
   }
   if (!denseCoarsest_) return invertible;
@@ -210,63 +157,12 @@ bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const Part
   return invertible && coarsestFactor_.info() == Eigen::Success;
 }
 
-void MultigridPreconditioner::sweep(Level& level, const Vector& rightHandSide, Vector& solution,
-                                    bool forward, bool zeroStart) {
-  const BlockSparseMatrix& a = level.matrix;
-  const BlockSparsityPattern& pattern = a.pattern();
-  const bool extras = !a.extraBlocks().empty() && !zeroStart;
-  if (extras)
-    multiplyExtraBlocks(a, solution, level.extraProduct);
-  const Index colours = static_cast<Index>(level.colourStart.size()) - 1;
-  const double* values = a.values();
-  const double* inverse = level.smootherInverse.data();
-  const double* b = rightHandSide.data();
-  const double* t = extras ? level.extraProduct.data() : nullptr;
-  double* x = solution.data();
-  if (zeroStart)
-    solution.setZero();
-  for (Index step = 0; step < colours; ++step) {
-    const Index colour = forward ? step : colours - 1 - step;
-    const Index first = level.colourStart[colour];
-    const Index count = level.colourStart[colour + 1] - first;
-    // From a zero guess the first colour sees only b: x_i = D'^-1 b_i.
-    const bool onlyRightHandSide = zeroStart && step == 0;
-    parallelFor(threads_, count, [&](Index begin, Index end) {
-      for (Index i = first + begin; i < first + end; ++i) {
-        // x_i += D'^-1 (b_i - (E x_old)_i - sum_j A_ij x_j): in place, so the rows of the
-        // colours already relaxed enter with their new values (Gauss-Seidel).
-        double r[3] = {b[3 * i], b[3 * i + 1], b[3 * i + 2]};
-        if (!onlyRightHandSide)
-          rowResidual(pattern, values, b, t, x, i, r);
-        const double* d = inverse + 9 * i;
-        x[3 * i] += d[0] * r[0] + d[1] * r[1] + d[2] * r[2];
-        x[3 * i + 1] += d[3] * r[0] + d[4] * r[1] + d[5] * r[2];
-        x[3 * i + 2] += d[6] * r[0] + d[7] * r[1] + d[8] * r[2];
-      }
-    });
-  }
-}
-
-void MultigridPreconditioner::restrictResidual(Level& fine, const Vector& rightHandSide,
-                                               const Vector& solution,
-                                               Vector& coarseRightHandSide) {
-  const BlockSparseMatrix& a = fine.matrix;
-  const bool extras = !a.extraBlocks().empty();
-  if (extras)
-    multiplyExtraBlocks(a, solution, fine.extraProduct);
-  const BlockSparsityPattern& pattern = a.pattern();
-  const double* values = a.values();
-  const double* b = rightHandSide.data();
-  const double* x = solution.data();
-  const double* t = extras ? fine.extraProduct.data() : nullptr;
-  double* residual = fine.residual.data();
-  // Rows in storage order (a front-to-back pass over the matrix), then each aggregate sums its
-  // members' residuals. Summing the members' rows on the spot instead reads the matrix out of
-  // order, because an aggregate's members have different colours: measured 2x slower.
-  parallelFor(threads_, fine.rows, [&](Index begin, Index end) {
-    for (Index i = begin; i < end; ++i)
-      rowResidual(pattern, values, b, t, x, i, residual + 3 * i);
-  });
+void MultigridPreconditioner::restrictResidual(const Level& fine, Vector& coarseRightHandSide) {
+  // Each aggregate sums its members' residuals, computed beforehand in storage order (a
+  // front-to-back pass over the matrix). Summing the members' rows on the spot instead reads the
+  // matrix out of order, because an aggregate's members have different colours: measured 2x
+  // slower.
+  const double* residual = fine.residual.data();
   double* coarse = coarseRightHandSide.data();
   const Aggregation& aggregation = fine.aggregation;
   parallelFor(
@@ -290,29 +186,36 @@ void MultigridPreconditioner::restrictResidual(Level& fine, const Vector& rightH
 }
 
 void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, Vector& solution) {
+  Level& level = levels_[l];
   if (l + 1 == levels_.size()) {
     if (denseCoarsest_) {
       coarsestSolution_ = coarsestFactor_.solve(rightHandSide);
       solution = coarsestSolution_;
     } else {
       // A symmetric pair of sweeps keeps the cycle symmetric positive definite.
-      sweep(levels_[l], rightHandSide, solution, true, true);
-      sweep(levels_[l], rightHandSide, solution, false, false);
+      forwardSweepFromZero(level, rightHandSide, solution, threads_);
+      sweep(level, rightHandSide, solution, level.change, false, threads_);
     }
     return;
   }
-  Level& level = levels_[l];
   Level& coarse = levels_[l + 1];
-  for (int s = 0; s < settings_.smoothingSweeps; ++s) {
-    sweep(level, rightHandSide, solution, true, s == 0);
+  // Pre-smoothing; the residual it leaves costs half a product (gauss_seidel.h).
+  const int sweeps = std::max(1, settings_.smoothingSweeps);
+  forwardSweepFromZero(level, rightHandSide, solution, threads_);
+  const Vector* change = &solution;
+  for (int s = 1; s < sweeps; ++s) {
+    sweep(level, rightHandSide, solution, level.change, true, threads_);
+    change = &level.change;
   }
-  restrictResidual(level, rightHandSide, solution, coarse.rightHandSide);
+  residualAfterForwardSweep(level, *change, level.residual, threads_);
+  restrictResidual(level, coarse.rightHandSide);
   cycle(l + 1, coarse.rightHandSide, coarse.solution);
   if (l + 2 < levels_.size()) {
     for (int visit = 1; visit < settings_.coarseVisits; ++visit) {
+      // The coarse level's last operation was its backward sweep, so its residual (of the sum
+      // of all visits so far) is half a product away.
       Vector& revisit = coarse.revisitRightHandSide;
-      coarse.matrix.multiplyAndDot(coarse.solution, revisit, threads_, unusedPartials_);
-      revisit = coarse.rightHandSide - revisit;
+      residualAfterBackwardSweep(coarse, coarse.change, revisit, threads_);
       cycle(l + 1, revisit, coarse.correction);
       coarse.solution += coarse.correction;
     }
@@ -320,21 +223,21 @@ void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, 
   const double scale = std::clamp(settings_.coarseCorrectionScale, 0.0, 1.9);
   const Vector& correction = coarse.solution;
   parallelFor(
-      threads_, level.rows,
+      threads_, level.rows(),
       [&](Index begin, Index end) {
         for (Index i = begin; i < end; ++i) {
           particle(solution, i) += scale * particle(correction, level.aggregation.aggregateOf[i]);
         }
       },
       kVectorParallelThreshold / 3);
-  for (int s = 0; s < settings_.smoothingSweeps; ++s) {
-    sweep(level, rightHandSide, solution, false, false);
+  for (int s = 0; s < sweeps; ++s) {
+    sweep(level, rightHandSide, solution, level.change, false, threads_);
   }
 }
 
 void MultigridPreconditioner::apply(const Vector& in, Vector& out) {
   Level& finest = levels_.front();
-  const Index rows = finest.rows;
+  const Index rows = finest.rows();
   parallelFor(
       threads_, rows,
       [&](Index begin, Index end) {
@@ -353,9 +256,12 @@ void MultigridPreconditioner::apply(const Vector& in, Vector& out) {
 }
 
 double MultigridPreconditioner::bytesPerApplication() const {
-  // Per level and visit: each sweep and the residual read every block (72 bytes) and its
-  // column index (4 bytes) plus the row starts; a second visit adds one residual product.
-  // The coarsest level reads its dense factor twice (forward and back substitution).
+  // Per level and visit, in matrix passes (each block: 72 bytes and its 4-byte column index,
+  // plus the row starts): the forward sweep from zero and the residual after it read half the
+  // blocks each, every further sweep all of them, so s sweeps each way make 2 s passes; a
+  // revisit's residual is half a pass. The coarsest level reads its dense factor twice (forward
+  // and back substitution), or is relaxed by a forward sweep from zero and a backward one.
+  const int sweeps = std::max(1, settings_.smoothingSweeps);
   double bytes = 0.0;
   double visits = 1.0;
   for (std::size_t l = 0; l < levels_.size(); ++l) {
@@ -363,12 +269,12 @@ double MultigridPreconditioner::bytesPerApplication() const {
     const double matrixBytes = 76.0 * pattern.slotCount() + 4.0 * pattern.rows;
     if (l + 1 == levels_.size()) {
       const double n = static_cast<double>(coarsest_.rows());
-      bytes += visits * 8.0 * n * n;
+      bytes += denseCoarsest_ ? visits * 8.0 * n * n : visits * 1.5 * matrixBytes;
       break;
     }
-    bytes += visits * (2.0 * settings_.smoothingSweeps + 1.0) * matrixBytes;
+    bytes += visits * 2.0 * sweeps * matrixBytes;
     if (l > 0)
-      bytes += (visits - visits / settings_.coarseVisits) * matrixBytes;
+      bytes += 0.5 * (visits - visits / settings_.coarseVisits) * matrixBytes;
     if (l + 2 < levels_.size())
       visits *= settings_.coarseVisits;
   }

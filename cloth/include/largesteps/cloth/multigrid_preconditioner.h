@@ -12,10 +12,12 @@
 //     order; the coarse operators are A_c = P^T A P with P piecewise constant (sums of blocks,
 //     gathered per coarse block); the smoother's diagonal blocks are inverted; the coarsest
 //     level is factored densely (Cholesky).
-//   Per application: one multicolour block Gauss-Seidel sweep before each coarse correction and
-//     one in reverse colour order after it; the coarse correction is scaled and each coarse
-//     level visited `coarseVisits` times (2: a W-cycle). The cycle is a fixed, symmetric positive
-//     definite operator, so plain PCG applies.
+//   Per application: one multicolour block Gauss-Seidel sweep (gauss_seidel.h) before each
+//     coarse correction and one in reverse colour order after it; the coarse correction is
+//     scaled and each coarse level visited `coarseVisits` times (2: a W-cycle). The sweep before
+//     starts from zero and reads half the blocks, and the residuals that the restriction and a
+//     second visit need come from half a product with the last sweep's change. The cycle is a
+//     fixed, symmetric positive definite operator, so plain PCG applies.
 //
 // Blocks outside the pattern (contact springs, BlockSparseMatrix::extraBlocks) are part of every
 // residual and every Galerkin product, and the smoother treats them Jacobi-style: with their
@@ -33,13 +35,16 @@
 #include "largesteps/cloth/aggregation.h"
 #include "largesteps/cloth/block_sparse_matrix.h"
 #include "largesteps/cloth/constraints.h"
+#include "largesteps/cloth/gauss_seidel.h"
 
 namespace largesteps::cloth {
 
 struct MultigridSettings {
   Index coarsestRows = 32;  // a level this small is solved directly (dense Cholesky)
   int maxLevels = 10;
-  int smoothingSweeps = 1;  // Gauss-Seidel sweeps before and after each coarse correction
+  // Gauss-Seidel sweeps before and after each coarse correction; at least 1 (none would leave
+  // the cycle singular: the coarse correction alone has the coarse space's rank).
+  int smoothingSweeps = 1;
   // Multiplies each coarse correction: piecewise-constant transfer under-corrects smooth error
   // (Vanek et al. 1996 smooth it instead; Notay 2010 over-corrects plain aggregates).
   // Kept below 2 (larger values are clamped to 1.9): with two visits the cycle stays positive
@@ -83,7 +88,7 @@ class MultigridPreconditioner {
   const BlockSparseMatrix& finestMatrix() const { return levels_.front().matrix; }
 
   int levelCount() const { return static_cast<int>(levels_.size()); }
-  Index levelRows(int level) const { return levels_[level].rows; }
+  Index levelRows(int level) const { return levels_[level].rows(); }
   int levelColours(int level) const {
     return static_cast<int>(levels_[level].colourStart.size()) - 1;
   }
@@ -91,14 +96,13 @@ class MultigridPreconditioner {
   double bytesPerApplication() const;
 
  private:
-  struct Level {
-    Index rows = 0;
-    BlockSparseMatrix matrix;             // in this level's colour order
-    std::vector<Index> colourStart;       // rows colourStart[c] .. colourStart[c+1]-1 have colour c
-    std::vector<double> smootherInverse;  // 9 per row
-    // residual is the scratch of this level's own residual pass; revisitRightHandSide the
-    // right-hand side of a second visit (it must not be `residual`, which that visit rewrites).
-    Vector rightHandSide, solution, extraProduct, residual, revisitRightHandSide, correction;
+  // A level: its matrix and smoother (gauss_seidel.h), its vectors, and the transfer to the
+  // next coarser level.
+  struct Level : GaussSeidelLevel {
+    // residual is the scratch of the residual before restriction; change the change of the
+    // last backward sweep, from which the residual of a second visit is found;
+    // revisitRightHandSide the right-hand side of that visit.
+    Vector rightHandSide, solution, residual, change, revisitRightHandSide, correction;
     // Transfer to the next coarser level; unused on the coarsest.
     Aggregation aggregation;
     std::vector<Index> fineSlotStart, fineSlots;  // per coarse slot: the fine slots summed into it
@@ -106,10 +110,8 @@ class MultigridPreconditioner {
 
   void galerkin(const Level& fine, Level& coarse);
   void cycle(std::size_t level, const Vector& rightHandSide, Vector& solution);
-  void sweep(Level& level, const Vector& rightHandSide, Vector& solution, bool forward,
-             bool zeroStart);
-  void restrictResidual(Level& fine, const Vector& rightHandSide, const Vector& solution,
-                        Vector& coarseRightHandSide);
+  // Sums the fine level's residual (fine.residual) over each aggregate.
+  void restrictResidual(const Level& fine, Vector& coarseRightHandSide);
 
   std::shared_ptr<const BlockSparsityPattern> builtFor_;
   MultigridSettings settings_;
@@ -118,8 +120,7 @@ class MultigridPreconditioner {
   // The finest level's numbering: ordered[k] is the caller's row at position k; sourceSlot[s]
   // the caller's slot of the finest level's slot s.
   std::vector<Index> ordered_, positionOf_, sourceSlot_;
-  std::vector<double> extraNorm_;
-  std::vector<double> unusedPartials_, partials_;
+  std::vector<double> partials_;
   // The largest coarsest level factored densely: 512 rows make a 1536x1536 factor (19 MB).
   static constexpr Index kDenseCoarsestRows = 512;
   bool denseCoarsest_ = true;

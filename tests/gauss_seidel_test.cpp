@@ -1,0 +1,173 @@
+// Checks of the multigrid smoother's kernels (gauss_seidel.h) against the textbook block
+// Gauss-Seidel sweep they replace, written here on dense matrices: the forward sweep from zero
+// that reads only the blocks left of the diagonal, the full sweeps, and the residuals computed
+// from half a product after a sweep, with and without stiff blocks off the pattern.
+
+#include <catch2/catch.hpp>
+
+#include <random>
+
+#include "largesteps/cloth/cloth_asset.h"
+#include "largesteps/cloth/colour_order.h"
+#include "largesteps/cloth/gauss_seidel.h"
+#include "solver_test_support.h"
+
+using namespace largesteps::cloth;
+using largesteps::testing::addContactSprings;
+using largesteps::testing::randomUnitVector;
+using largesteps::testing::uniformVector;
+
+namespace {
+
+// A symmetric positive definite matrix on the pattern of a 16x16 sheet, stored in the order of
+// its colouring as a multigrid level is: random rank-one couplings on every pattern entry (a
+// graph Laplacian) plus a small mass; with `springFactor` > 0, contact-like springs off the
+// pattern that much stiffer than the largest diagonal entry.
+GaussSeidelLevel makeLevel(double springFactor, unsigned seed) {
+  const auto asset =
+      ClothAsset::fromMesh(makeGridSheet(16, 1.0, 1.0, Vector3::Zero(), Vector3::UnitY()));
+  GaussSeidelLevel level;
+  std::vector<Index> positionOf, sourceSlot;
+  const std::vector<Index> order = colourOrder(*asset->pattern(), level.colourStart);
+  level.matrix = BlockSparseMatrix(std::make_shared<const BlockSparsityPattern>(
+      renumber(*asset->pattern(), order, positionOf, sourceSlot)));
+  const BlockSparsityPattern& pattern = level.matrix.pattern();
+  std::mt19937 generator(seed);
+  for (Index i = 0; i < pattern.rows; ++i) {
+    for (Index slot = pattern.rowStart[i]; slot < pattern.rowStart[i + 1]; ++slot) {
+      const Index j = pattern.columns[slot];
+      if (j == i)
+        level.matrix.block(slot) += 0.01 * Matrix3::Identity();
+      if (j <= i)
+        continue;
+      const Vector3 normal = randomUnitVector(generator);
+      const Matrix3 coupling =
+          largesteps::testing::uniform(generator, 0.5, 2.0) * normal * normal.transpose();
+      level.matrix.addExtraBlock(i, i, coupling);  // in the pattern: added to its slots
+      level.matrix.addExtraBlock(j, j, coupling);
+      level.matrix.addExtraBlock(i, j, -coupling);
+      level.matrix.addExtraBlock(j, i, -coupling);
+    }
+  }
+  REQUIRE(level.matrix.extraBlocks().empty());
+  if (springFactor > 0.0) {
+    addContactSprings(level.matrix, springFactor, {}, 20, generator);
+    level.matrix.mergeExtraBlocks();
+    REQUIRE(!level.matrix.extraBlocks().empty());
+  }
+  level.resize();
+  std::vector<double> partials;
+  REQUIRE(level.updateInverse(1, partials));
+  return level;
+}
+
+// The level's matrix split into its pattern part and its extra blocks E, dense.
+struct DenseParts {
+  Eigen::MatrixXd pattern, extras;
+};
+
+DenseParts denseParts(const GaussSeidelLevel& level) {
+  BlockSparseMatrix patternOnly = level.matrix;
+  patternOnly.extraBlocks().clear();
+  DenseParts parts{patternOnly.toDense(), {}};
+  parts.extras = level.matrix.toDense() - parts.pattern;
+  return parts;
+}
+
+// The textbook sweep: colour by colour, forward or in reverse, every row of the colour
+// x_i += D'_i^-1 (b - E x_old - A x)_i on the whole dense row, D'_i = A_ii + shift_i I with
+// shift_i the sum of the Frobenius norms of row i's extra blocks.
+Vector referenceSweep(const GaussSeidelLevel& level, const DenseParts& parts, const Vector& b,
+                      Vector x, bool forward) {
+  const Index rows = level.rows();
+  std::vector<double> shift(rows, 0.0);
+  for (const BlockSparseMatrix::ExtraBlock& extra : level.matrix.extraBlocks())
+    shift[extra.row] += extra.value.norm();
+  const Vector extraProduct = parts.extras * x;
+  const Index colours = static_cast<Index>(level.colourStart.size()) - 1;
+  for (Index step = 0; step < colours; ++step) {
+    const Index colour = forward ? step : colours - 1 - step;
+    for (Index i = level.colourStart[colour]; i < level.colourStart[colour + 1]; ++i) {
+      const Vector3 residual = b.segment<3>(3 * i) - extraProduct.segment<3>(3 * i) -
+                               parts.pattern.middleRows<3>(3 * i) * x;
+      const Matrix3 diagonal =
+          parts.pattern.block<3, 3>(3 * i, 3 * i) + shift[i] * Matrix3::Identity();
+      x.segment<3>(3 * i) += diagonal.inverse() * residual;
+    }
+  }
+  return x;
+}
+
+double relativeDifference(const Vector& value, const Vector& expected) {
+  return (value - expected).norm() / expected.norm();
+}
+
+}  // namespace
+
+TEST_CASE("Gauss-Seidel kernels match the textbook sweep and residual",
+          "[multigrid][gauss-seidel]") {
+  for (const double springFactor : {0.0, 1000.0}) {
+    CAPTURE(springFactor);
+    GaussSeidelLevel level = makeLevel(springFactor, 51);
+    const DenseParts parts = denseParts(level);
+    const Eigen::MatrixXd matrix = parts.pattern + parts.extras;
+    const Eigen::Index size = 3 * level.rows();
+    REQUIRE(level.colourStart.size() > 3);  // several colours, so the order matters
+    std::mt19937 generator(52);
+    const Vector b = uniformVector(generator, size, -1.0, 1.0);
+
+    // From zero: only the blocks left of the diagonal, against the full textbook sweep.
+    Vector fromZero = uniformVector(generator, size, -1.0, 1.0);  // overwritten, never read
+    forwardSweepFromZero(level, b, fromZero, 1);
+    const Vector expectedFromZero = referenceSweep(level, parts, b, Vector::Zero(size), true);
+    CHECK(relativeDifference(fromZero, expectedFromZero) < 1e-14);
+    // And its residual, from the half product with the change (here x itself).
+    Vector residual(size);
+    residualAfterForwardSweep(level, fromZero, residual, 1);
+    const Vector expectedResidual = b - matrix * fromZero;
+    CAPTURE(expectedResidual.norm() / b.norm());
+    CHECK((residual - expectedResidual).norm() < 1e-12 * b.norm());
+
+    // From a nonzero x, both directions: the new x, its change, and the residual after it.
+    for (const bool forward : {true, false}) {
+      CAPTURE(forward);
+      const Vector start = uniformVector(generator, size, -1.0, 1.0);
+      Vector x = start, change(size);
+      sweep(level, b, x, change, forward, 1);
+      const Vector expected = referenceSweep(level, parts, b, start, forward);
+      CHECK(relativeDifference(x, expected) < 1e-13);
+      CHECK((change - (x - start)).norm() < 1e-14 * x.norm());
+      if (forward) {
+        residualAfterForwardSweep(level, change, residual, 1);
+      } else {
+        residualAfterBackwardSweep(level, change, residual, 1);
+      }
+      const Vector direct = b - matrix * x;
+      CHECK((residual - direct).norm() < 1e-12 * (b.norm() + (matrix * x).norm()));
+      // The residual must have shrunk, or the check above compared two wrong things.
+      CHECK(direct.norm() < (b - matrix * start).norm());
+    }
+  }
+}
+
+TEST_CASE("Gauss-Seidel kernels give the same bits on one thread and on two",
+          "[multigrid][gauss-seidel]") {
+  // 16x16 colours hold fewer rows than kParallelThreshold, so this checks the row passes
+  // (residuals) on two threads; multigrid_test.cpp covers the sweeps at 128x128.
+  GaussSeidelLevel level = makeLevel(10.0, 53);
+  std::mt19937 generator(54);
+  const Eigen::Index size = 3 * level.rows();
+  const Vector b = uniformVector(generator, size, -1.0, 1.0);
+  Vector results[2];
+  for (const int threads : {1, 2}) {
+    Vector x(size), change(size), residual(size);
+    forwardSweepFromZero(level, b, x, threads);
+    residualAfterForwardSweep(level, x, residual, threads);
+    sweep(level, b, x, change, false, threads);
+    Vector after(size);
+    residualAfterBackwardSweep(level, change, after, threads);
+    results[threads - 1].resize(3 * size);
+    results[threads - 1] << x, residual, after;
+  }
+  CHECK((results[0].array() != results[1].array()).count() == 0);
+}
