@@ -317,3 +317,32 @@ TEST_CASE("the multigrid cycle gives the same bits on one thread and on two", "[
   CAPTURE(differing);
   CHECK(differing == 0);
 }
+
+TEST_CASE("the cycle's residual from its last sweep equals the direct residual", "[multigrid]") {
+  // applyInOrder's residual, in - M cycle(in), is what the PCG takes M s from instead of a
+  // product (prefiltered_pcg.cpp): from half a product with the last backward sweep's change,
+  // or by a product when the finest level is solved directly.
+  std::mt19937 generator(28);
+  auto check = [&](const SceneSystem& system, const MultigridSettings& settings,
+                   int expectedLevels) {
+    MultigridPreconditioner multigrid;
+    multigrid.build(system.matrix.sharedPattern(), settings);
+    REQUIRE(multigrid.levelCount() == expectedLevels);
+    REQUIRE(multigrid.update(system.matrix, system.filter, 1));
+    const Vector in = uniformVector(generator, 3 * system.matrix.rows(), -1.0, 1.0);
+    Vector out(in.size()), residual(in.size()), product(in.size());
+    multigrid.applyInOrder(in, out, &residual);
+    multigrid.finestMatrix().multiply(out, product);
+    const Vector direct = in - product;
+    CAPTURE(multigrid.levelCount(), settings.coarsestRows, direct.norm() / in.norm());
+    CHECK((residual - direct).norm() < 1e-12 * (in.norm() + product.norm()));
+  };
+  SceneSystem sheet = hangingSheetSystem(16, 5);
+  addContactSprings(sheet.matrix, 1000.0, {{0, 200}, {15, 215}}, 30, generator);
+  check(sheet, MultigridSettings{}, 3);
+  MultigridSettings oneLevel;
+  oneLevel.maxLevels = 1;
+  check(sheet, oneLevel, 1);  // 256 rows: factored densely, the residual by a product
+  // 1024 rows: too many to factor, the only level relaxed by a pair of sweeps.
+  check(hangingSheetSystem(32, 2), oneLevel, 1);
+}

@@ -255,6 +255,19 @@ void MultigridPreconditioner::apply(const Vector& in, Vector& out) {
       kVectorParallelThreshold / 3);
 }
 
+void MultigridPreconditioner::applyInOrder(const Vector& in, Vector& out, Vector* residual) {
+  cycle(0, in, out);
+  if (residual == nullptr)
+    return;
+  Level& finest = levels_.front();
+  if (levels_.size() == 1 && denseCoarsest_) {
+    finest.matrix.multiplyAndDot(out, *residual, threads_, partials_);
+    *residual = in - *residual;
+  } else {
+    residualAfterBackwardSweep(finest, finest.change, *residual, threads_);
+  }
+}
+
 double MultigridPreconditioner::bytesPerApplication() const {
   // Per level and visit, in matrix passes (each block: 72 bytes and its 4-byte column index,
   // plus the row starts): the forward sweep from zero and the residual after it read half the

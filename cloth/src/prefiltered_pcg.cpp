@@ -6,9 +6,31 @@
 
 namespace largesteps::cloth {
 
-void PrefilteredPcg::precondition(Vector& out) {
-  multigrid_.applyInOrder(residual_, out);
-  storedFilter_.apply(out);
+void PrefilteredPcg::precondition() {
+  multigrid_.applyInOrder(residual_, preconditioned_, &cycleResidual_);
+  storedFilter_.apply(preconditioned_);
+}
+
+double PrefilteredPcg::productOfPreconditioned() {
+  // s = S x for the cycle's output x, and M x = r - (r - M x); with M (I - S) = I - S (S is a
+  // projection) and M s in the range of S, M s = S (r - (r - M x)).
+  const double* r = residual_.data();
+  const double* s = preconditioned_.data();
+  const double* cycle = cycleResidual_.data();
+  double* product = productOfPreconditioned_.data();
+  const double rho = parallelSum(
+      threads_, static_cast<Index>(residual_.size()), partials_,
+      [&](Index begin, Index end) {
+        double dot = 0.0;
+        for (Index k = begin; k < end; ++k) {
+          dot += r[k] * s[k];
+          product[k] = r[k] - cycle[k];
+        }
+        return dot;
+      },
+      kVectorParallelThreshold);
+  storedFilter_.apply(productOfPreconditioned_);
+  return rho;
 }
 
 PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& rightHandSide,
@@ -19,8 +41,9 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
   const Index n = matrix.rows();
   if (multigrid_.builtFor() != &matrix.pattern() || multigrid_.levelsDiffer(settings.multigrid)) {
     multigrid_.build(matrix.sharedPattern(), settings.multigrid);
-    for (Vector* vector : {&rightHandSide_, &target_, &residual_, &direction_, &product_,
-                           &preconditioned_, &solution_}) {
+    for (Vector* vector :
+         {&rightHandSide_, &target_, &residual_, &direction_, &product_, &preconditioned_,
+          &solution_, &cycleResidual_, &productOfPreconditioned_}) {
       vector->setZero(3 * n);
     }
     masses_.assign(n, 1.0);
@@ -55,8 +78,9 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
 
   // The reference of the Residual rule: the cold start's preconditioned residual.
   residual_ = rightHandSide_;
-  precondition(preconditioned_);
-  const double reference = residual_.dot(preconditioned_);
+  precondition();
+  double rho = productOfPreconditioned();
+  const double reference = rho;
   if (!(reference > 0.0)) {
     // Nothing drives the free directions: the exact answer is dv = z.
     velocityChange = targetVelocityChange;
@@ -71,12 +95,13 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
     system.multiplyAndDot(solution_, product_, threads_, partials_);
     residual_ = rightHandSide_ - product_;
     storedFilter_.apply(residual_);
-    precondition(preconditioned_);
+    precondition();
+    rho = productOfPreconditioned();
   } else {
     solution_.setZero();
   }
   direction_ = preconditioned_;
-  double rho = residual_.dot(preconditioned_);
+  product_ = productOfPreconditioned_;
 
   StoppingTest stopping(settings, reference);
   auto finish = [&](bool converged) {
@@ -100,10 +125,18 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
   const double* z = target_.data();
   const double* mass = masses_.data();
   const Index size = 3 * n;
+  // q = M p for the first direction p = s; later ones follow p = s + beta p as
+  // q = M s + beta q, so no iteration multiplies by M (M s comes with the cycle).
+  double curvature = parallelSum(
+      threads_, size, partials_,
+      [&](Index b, Index e) {
+        double dot = 0.0;
+        for (Index k = b; k < e; ++k)
+          dot += p[k] * q[k];
+        return dot;
+      },
+      kVectorParallelThreshold);
   while (result.iterations < settings.maxIterations) {
-    // q = M p and p^T M p in one pass (p is in the range of S, so M p = S A p).
-    const double curvature = system.multiplyAndDot(direction_, product_, threads_, partials_);
-    storedFilter_.apply(product_);
     if (!(curvature > 0.0))
       return finish(false);  // not positive definite, or NaN
     const double alpha = rho / curvature;
@@ -128,29 +161,27 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
     ++result.iterations;
     if (errorMet)
       return finish(true);
-    precondition(preconditioned_);
+    precondition();
     const double previous = rho;
-    const double* s = preconditioned_.data();
-    rho = parallelSum(
-        threads_, size, partials_,
-        [&](Index b, Index e) {
-          double dot = 0.0;
-          for (Index k = b; k < e; ++k)
-            dot += r[k] * s[k];
-          return dot;
-        },
-        kVectorParallelThreshold);
+    rho = productOfPreconditioned();
     if (!std::isfinite(rho))
       return finish(false);
     // rho = 0: the residual vanished, the iterate is exact.
     if (stopping.residualMet(rho) || rho == 0.0)
       return finish(true);
     const double beta = rho / previous;
-    parallelFor(
-        threads_, size,
+    const double* s = preconditioned_.data();
+    const double* ms = productOfPreconditioned_.data();
+    curvature = parallelSum(
+        threads_, size, partials_,
         [&](Index b, Index e) {
-          for (Index k = b; k < e; ++k)
+          double dot = 0.0;
+          for (Index k = b; k < e; ++k) {
             p[k] = s[k] + beta * p[k];
+            q[k] = ms[k] + beta * q[k];
+            dot += p[k] * q[k];
+          }
+          return dot;
         },
         kVectorParallelThreshold);
   }
@@ -162,7 +193,8 @@ double PrefilteredPcg::bytesPerIteration() const {
   if (built == nullptr)
     return 0.0;
   const BlockSparsityPattern& pattern = *built;
-  return 76.0 * pattern.slotCount() + 4.0 * pattern.rows + multigrid_.bytesPerApplication();
+  // The half product reads the blocks left of the diagonal: about half of them.
+  return 0.5 * (76.0 * pattern.slotCount() + 4.0 * pattern.rows) + multigrid_.bytesPerApplication();
 }
 
 }  // namespace largesteps::cloth

@@ -80,8 +80,10 @@ class MultigridPreconditioner {
 
   // out = cycle(in), from a zero guess, in the caller's numbering. No aliasing.
   void apply(const Vector& in, Vector& out);
-  // The same in the finest level's storage order (row k is the caller's row order()[k]).
-  void applyInOrder(const Vector& in, Vector& out) { cycle(0, in, out); }
+  // The same in the finest level's storage order (row k is the caller's row order()[k]). With
+  // `residual`, also in - M out for the finest matrix M: half a product with the last backward
+  // sweep's change (gauss_seidel.h), or a whole one when the finest level is solved directly.
+  void applyInOrder(const Vector& in, Vector& out, Vector* residual = nullptr);
   const std::vector<Index>& order() const { return ordered_; }
   const std::vector<Index>& positionOf() const { return positionOf_; }
   // S A S + I - S in storage order, as the last update left it.

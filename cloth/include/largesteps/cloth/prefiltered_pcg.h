@@ -29,19 +29,25 @@ class PrefilteredPcg {
                   const std::vector<double>* masses = nullptr);
 
   const MultigridPreconditioner& multigrid() const { return multigrid_; }
-  // Bytes of matrix data one iteration streams: the product with the system matrix and one
-  // W-cycle (for the benchmark's bandwidth figure).
+  // Bytes of matrix data one iteration streams: one W-cycle and the half product that gives
+  // M s from it (for the benchmark's bandwidth figure).
   double bytesPerIteration() const;
 
  private:
-  void precondition(Vector& out);
+  // preconditioned_ = S cycle(residual_), and cycleResidual_ = residual_ - M cycle(residual_).
+  void precondition();
+  // productOfPreconditioned_ = M preconditioned_ from the cycle's residual; returns
+  // rho = residual_ . preconditioned_.
+  double productOfPreconditioned();
 
   MultigridPreconditioner multigrid_;
   // In the multigrid's storage order: c = S (b - A z), z, the masses and S.
   Vector rightHandSide_, target_;
   std::vector<double> masses_;
   ParticleFilter storedFilter_;
-  Vector residual_, direction_, product_, preconditioned_, solution_;
+  // r, p, q = M p, s, y, r - M x for the cycle's output x, and M s.
+  Vector residual_, direction_, product_, preconditioned_, solution_, cycleResidual_,
+      productOfPreconditioned_;
   std::vector<double> partials_;
   int threads_ = 1;
 };
