@@ -25,6 +25,7 @@ add_library(largesteps_cloth
   src/prefiltered_pcg.cpp
   src/proximity.cpp
   src/reference_solver.cpp
+  src/row_pairs.cpp
   src/self_contact.cpp
   src/shear_energy.cpp
   src/solver_settings.cpp

@@ -1,10 +1,12 @@
 // Checks of the multigrid smoother's kernels (gauss_seidel.h) against the textbook block
 // Gauss-Seidel sweep they replace, written here on dense matrices: the forward sweep from zero
 // that reads only the blocks left of the diagonal, the full sweeps, and the residuals computed
-// from half a product after a sweep, with and without stiff blocks off the pattern.
+// from half a product after a sweep, with and without stiff blocks off the pattern. The kernels
+// read the blocks two rows at a time (row_pairs.h), so these check that storage as well.
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <random>
 
 #include "largesteps/cloth/cloth_asset.h"
@@ -57,7 +59,7 @@ GaussSeidelLevel makeLevel(double springFactor, unsigned seed) {
   }
   level.resize();
   std::vector<double> partials;
-  REQUIRE(level.updateInverse(1, partials));
+  REQUIRE(level.update(1, partials));
   return level;
 }
 
@@ -113,6 +115,11 @@ TEST_CASE("Gauss-Seidel kernels match the textbook sweep and residual",
     const Eigen::MatrixXd matrix = parts.pattern + parts.extras;
     const Eigen::Index size = 3 * level.rows();
     REQUIRE(level.colourStart.size() > 3);  // several colours, so the order matters
+    // Some colour of odd size ends in a pair of one row, and some pair's rows differ in length,
+    // so the kernels' padding and single rows are exercised (row_pairs.h).
+    const auto& pairs = level.pairs.pairs;
+    CHECK(std::any_of(pairs.begin(), pairs.end(), [](const auto& pair) { return pair.rows == 1; }));
+    CHECK(std::count(level.pairs.sourceSlots.begin(), level.pairs.sourceSlots.end(), -1) > 0);
     std::mt19937 generator(52);
     const Vector b = uniformVector(generator, size, -1.0, 1.0);
 

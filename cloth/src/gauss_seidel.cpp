@@ -6,39 +6,98 @@ namespace largesteps::cloth {
 
 namespace {
 
-// r -= sum of A_slot x_column(slot) over the slots [first, last) of one row.
-inline void subtractProducts(const Index* columns, const double* values, const double* x,
-                             Index first, Index last, double r[3]) {
-  double r0 = r[0], r1 = r[1], r2 = r[2];
-  for (Index slot = first; slot < last; ++slot) {
-    const double* block = values + 9 * slot;
-    const double* xj = x + 3 * columns[slot];
-    r0 -= block[0] * xj[0] + block[1] * xj[1] + block[2] * xj[2];
-    r1 -= block[3] * xj[0] + block[4] * xj[1] + block[5] * xj[2];
-    r2 -= block[6] * xj[0] + block[7] * xj[1] + block[8] * xj[2];
+// The running sums of a pair of rows (row_pairs.h): component c of row l at sum[c][l].
+using PairSums = double[3][2];
+
+// sums -= sum of A_k x_column(k) over the paired slots [first, last), both rows at once: the
+// lane loops are what the compiler turns into two-wide vector operations, one per entry. The
+// sums are copied into locals so that they stay in registers across the loop.
+inline void subtractPairProducts(const RowPairBlocks& pairs, const double* x, Index first,
+                                 Index last, PairSums sums) {
+  const Index* offsets = pairs.offsets.data();
+  const double* values = pairs.values.data();
+  double r0[2] = {sums[0][0], sums[0][1]}, r1[2] = {sums[1][0], sums[1][1]},
+         r2[2] = {sums[2][0], sums[2][1]};
+  for (Index k = first; k < last; ++k) {
+    const double* a = values + 18 * k;
+    const double* xa = x + offsets[2 * k];
+    const double* xb = x + offsets[2 * k + 1];
+    const double x0[2] = {xa[0], xb[0]}, x1[2] = {xa[1], xb[1]}, x2[2] = {xa[2], xb[2]};
+    double t0[2], t1[2], t2[2];
+#pragma omp simd
+    for (int lane = 0; lane < 2; ++lane) {
+      t0[lane] = a[lane] * x0[lane] + a[2 + lane] * x1[lane] + a[4 + lane] * x2[lane];
+      t1[lane] = a[6 + lane] * x0[lane] + a[8 + lane] * x1[lane] + a[10 + lane] * x2[lane];
+      t2[lane] = a[12 + lane] * x0[lane] + a[14 + lane] * x1[lane] + a[16 + lane] * x2[lane];
+    }
+#pragma omp simd
+    for (int lane = 0; lane < 2; ++lane) {
+      r0[lane] -= t0[lane];
+      r1[lane] -= t1[lane];
+      r2[lane] -= t2[lane];
+    }
   }
-  r[0] = r0;
-  r[1] = r1;
-  r[2] = r2;
+  for (int lane = 0; lane < 2; ++lane) {
+    sums[0][lane] = r0[lane];
+    sums[1][lane] = r1[lane];
+    sums[2][lane] = r2[lane];
+  }
 }
 
-// out = d r for a row-major 3x3 block d.
-inline void multiplyBlock(const double* d, const double r[3], double* out) {
-  out[0] = d[0] * r[0] + d[1] * r[1] + d[2] * r[2];
-  out[1] = d[3] * r[0] + d[4] * r[1] + d[5] * r[2];
-  out[2] = d[6] * r[0] + d[7] * r[1] + d[8] * r[2];
+// sums = the pair's rows of v (zero for the missing second row).
+inline void loadPair(const RowPairBlocks::Pair& pair, const double* v, PairSums sums) {
+  const double* first = v + 3 * pair.row;
+  if (pair.rows == 2) {
+    for (int lane = 0; lane < 2; ++lane) {
+      for (int c = 0; c < 3; ++c)
+        sums[c][lane] = first[3 * lane + c];
+    }
+  } else {
+    for (int c = 0; c < 3; ++c) {
+      sums[c][0] = first[c];
+      sums[c][1] = 0.0;
+    }
+  }
 }
 
-// Calls body(begin, end) over the rows of each colour in turn (forward or in reverse), the rows
-// of one colour on up to `threads` threads.
+// The pair's rows of v = sums (the missing second row's sums are dropped).
+inline void storePair(const RowPairBlocks::Pair& pair, const PairSums sums, double* v) {
+  double* first = v + 3 * pair.row;
+  const int rows = pair.rows == 2 ? 2 : 1;
+  for (int lane = 0; lane < rows; ++lane) {
+    for (int c = 0; c < 3; ++c)
+      first[3 * lane + c] = sums[c][lane];
+  }
+}
+
+// out = D r for the pair's two 3x3 blocks D, stored interleaved like the pairs' blocks.
+inline void multiplyPairBlocks(const double* d, const PairSums r, PairSums out) {
+#pragma omp simd
+  for (int lane = 0; lane < 2; ++lane) {
+    for (int c = 0; c < 3; ++c) {
+      out[c][lane] = d[6 * c + lane] * r[0][lane] + d[6 * c + 2 + lane] * r[1][lane] +
+                     d[6 * c + 4 + lane] * r[2][lane];
+    }
+  }
+}
+
+// Calls body(p) for the pairs p of each colour in turn (forward or in reverse), the pairs of
+// one colour on up to `threads` threads (a pair is two rows: the threshold stays 128 rows).
 template <class Body>
-void forEachColour(const GaussSeidelLevel& level, bool forward, int threads, Body&& body) {
-  const Index colours = static_cast<Index>(level.colourStart.size()) - 1;
+void forEachPairByColour(const GaussSeidelLevel& level, bool forward, int threads, Body&& body) {
+  const RowPairBlocks& pairs = level.pairs;
+  const Index colours = static_cast<Index>(pairs.colourPairStart.size()) - 1;
   for (Index step = 0; step < colours; ++step) {
     const Index colour = forward ? step : colours - 1 - step;
-    const Index first = level.colourStart[colour];
-    const Index count = level.colourStart[colour + 1] - first;
-    parallelFor(threads, count, [&](Index begin, Index end) { body(first + begin, first + end); });
+    const Index first = pairs.colourPairStart[colour];
+    const Index count = pairs.colourPairStart[colour + 1] - first;
+    parallelFor(
+        threads, count,
+        [&](Index begin, Index end) {
+          for (Index p = first + begin; p < first + end; ++p)
+            body(p);
+        },
+        kParallelThreshold / 2);
   }
 }
 
@@ -46,28 +105,31 @@ void forEachColour(const GaussSeidelLevel& level, bool forward, int threads, Bod
 // - E change.
 void residualAfterSweep(const GaussSeidelLevel& level, const Vector& change, Vector& residual,
                         bool upper, int threads) {
-  const BlockSparsityPattern& pattern = level.matrix.pattern();
-  const Index* rowStart = pattern.rowStart.data();
-  const Index* diagonalSlot = pattern.diagonalSlot.data();
-  const Index* columns = pattern.columns.data();
-  const double* values = level.matrix.values();
+  const RowPairBlocks& pairs = level.pairs;
   const double* shift = level.shift.data();
   const double* delta = change.data();
   double* out = residual.data();
-  parallelFor(threads, level.rows(), [&](Index begin, Index end) {
-    for (Index i = begin; i < end; ++i) {
-      double r[3] = {shift[i] * delta[3 * i], shift[i] * delta[3 * i + 1],
-                     shift[i] * delta[3 * i + 2]};
-      if (upper) {
-        subtractProducts(columns, values, delta, diagonalSlot[i] + 1, rowStart[i + 1], r);
-      } else {
-        subtractProducts(columns, values, delta, rowStart[i], diagonalSlot[i], r);
-      }
-      out[3 * i] = r[0];
-      out[3 * i + 1] = r[1];
-      out[3 * i + 2] = r[2];
-    }
-  });
+  parallelFor(
+      threads, static_cast<Index>(pairs.pairs.size()),
+      [&](Index begin, Index end) {
+        for (Index p = begin; p < end; ++p) {
+          const RowPairBlocks::Pair& pair = pairs.pairs[p];
+          PairSums r;
+          loadPair(pair, delta, r);
+          const double s[2] = {shift[pair.row], pair.rows == 2 ? shift[pair.row + 1] : 0.0};
+          for (int c = 0; c < 3; ++c) {
+            r[c][0] *= s[0];
+            r[c][1] *= s[1];
+          }
+          if (upper) {
+            subtractPairProducts(pairs, delta, pair.diagonal + 1, pair.end, r);
+          } else {
+            subtractPairProducts(pairs, delta, pair.begin, pair.diagonal, r);
+          }
+          storePair(pair, r, out);
+        }
+      },
+      kParallelThreshold / 2);
   for (const BlockSparseMatrix::ExtraBlock& extra : level.matrix.extraBlocks()) {
     residual.segment<3>(3 * extra.row) -= extra.value * change.segment<3>(3 * extra.column);
   }
@@ -76,50 +138,58 @@ void residualAfterSweep(const GaussSeidelLevel& level, const Vector& change, Vec
 }  // namespace
 
 void GaussSeidelLevel::resize() {
+  pairs.build(matrix.pattern(), colourStart);
   shift.assign(rows(), 0.0);
-  inverse.assign(9 * static_cast<std::size_t>(rows()), 0.0);
+  inverse.assign(18 * pairs.pairs.size(), 0.0);
   extraProduct.setZero(3 * rows());
 }
 
-bool GaussSeidelLevel::updateInverse(int threads, std::vector<double>& partials) {
+bool GaussSeidelLevel::update(int threads, std::vector<double>& partials) {
+  pairs.fill(matrix, threads);
   std::fill(shift.begin(), shift.end(), 0.0);
   for (const BlockSparseMatrix::ExtraBlock& extra : matrix.extraBlocks()) {
     shift[extra.row] += extra.value.norm();
   }
-  const double singular = parallelSum(threads, rows(), partials, [&](Index begin, Index end) {
-    double count = 0.0;
-    for (Index i = begin; i < end; ++i) {
-      Matrix3 diagonal = matrix.diagonalBlock(i);
-      diagonal.diagonal().array() += shift[i];
-      const Matrix3 blockInverse = diagonal.inverse();
-      if (!blockInverse.allFinite())
-        count += 1.0;
-      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(inverse.data() + 9 * i) =
-          blockInverse;
-    }
-    return count;
-  });
+  const Index pairCount = static_cast<Index>(pairs.pairs.size());
+  const double singular = parallelSum(
+      threads, pairCount, partials,
+      [&](Index begin, Index end) {
+        double count = 0.0;
+        for (Index p = begin; p < end; ++p) {
+          const RowPairBlocks::Pair& pair = pairs.pairs[p];
+          for (Index lane = 0; lane < pair.rows; ++lane) {
+            const Index i = pair.row + lane;
+            Matrix3 diagonal = matrix.diagonalBlock(i);
+            diagonal.diagonal().array() += shift[i];
+            const Matrix3 blockInverse = diagonal.inverse();
+            if (!blockInverse.allFinite())
+              count += 1.0;
+            for (int c = 0; c < 3; ++c) {
+              for (int k = 0; k < 3; ++k)
+                inverse[18 * p + 6 * c + 2 * k + lane] = blockInverse(c, k);
+            }
+          }
+        }
+        return count;
+      },
+      kParallelThreshold / 2);
   return singular == 0.0;
 }
 
 void forwardSweepFromZero(const GaussSeidelLevel& level, const Vector& rightHandSide,
                           Vector& solution, int threads) {
-  const BlockSparsityPattern& pattern = level.matrix.pattern();
-  const Index* rowStart = pattern.rowStart.data();
-  const Index* diagonalSlot = pattern.diagonalSlot.data();
-  const Index* columns = pattern.columns.data();
-  const double* values = level.matrix.values();
   const double* inverse = level.inverse.data();
   const double* b = rightHandSide.data();
   double* x = solution.data();
-  forEachColour(level, true, threads, [&](Index begin, Index end) {
-    for (Index i = begin; i < end; ++i) {
-      // Only earlier colours, left of the diagonal, have been written; the rest of x is
-      // zero (or stale, and never read).
-      double r[3] = {b[3 * i], b[3 * i + 1], b[3 * i + 2]};
-      subtractProducts(columns, values, x, rowStart[i], diagonalSlot[i], r);
-      multiplyBlock(inverse + 9 * i, r, x + 3 * i);
-    }
+  forEachPairByColour(level, true, threads, [&](Index p) {
+    const RowPairBlocks::Pair& pair = level.pairs.pairs[p];
+    // Only earlier colours, left of the diagonal, have been written; the rest of x is zero
+    // (or stale, and never read).
+    PairSums r, solved;
+    loadPair(pair, b, r);
+    subtractPairProducts(level.pairs, x, pair.begin, pair.diagonal, r);
+    multiplyPairBlocks(inverse + 18 * p, r, solved);
+    storePair(pair, solved, x);
   });
 }
 
@@ -134,30 +204,33 @@ void sweep(GaussSeidelLevel& level, const Vector& rightHandSide, Vector& solutio
           extra.value * solution.segment<3>(3 * extra.column);
     }
   }
-  const BlockSparsityPattern& pattern = a.pattern();
-  const Index* rowStart = pattern.rowStart.data();
-  const Index* columns = pattern.columns.data();
-  const double* values = a.values();
   const double* inverse = level.inverse.data();
   const double* b = rightHandSide.data();
   const double* t = level.extraProduct.data();
   double* x = solution.data();
   double* delta = change.data();
-  forEachColour(level, forward, threads, [&](Index begin, Index end) {
-    for (Index i = begin; i < end; ++i) {
-      // In place, so the rows of the colours already relaxed enter with their new values.
-      double r[3] = {b[3 * i], b[3 * i + 1], b[3 * i + 2]};
-      if (extras) {
-        r[0] -= t[3 * i];
-        r[1] -= t[3 * i + 1];
-        r[2] -= t[3 * i + 2];
+  forEachPairByColour(level, forward, threads, [&](Index p) {
+    const RowPairBlocks::Pair& pair = level.pairs.pairs[p];
+    // In place, so the rows of the colours already relaxed enter with their new values.
+    PairSums r, step, updated;
+    loadPair(pair, b, r);
+    if (extras) {
+      PairSums extra;
+      loadPair(pair, t, extra);
+      for (int c = 0; c < 3; ++c) {
+        r[c][0] -= extra[c][0];
+        r[c][1] -= extra[c][1];
       }
-      subtractProducts(columns, values, x, rowStart[i], rowStart[i + 1], r);
-      multiplyBlock(inverse + 9 * i, r, delta + 3 * i);
-      x[3 * i] += delta[3 * i];
-      x[3 * i + 1] += delta[3 * i + 1];
-      x[3 * i + 2] += delta[3 * i + 2];
     }
+    subtractPairProducts(level.pairs, x, pair.begin, pair.end, r);
+    multiplyPairBlocks(inverse + 18 * p, r, step);
+    loadPair(pair, x, updated);
+    for (int c = 0; c < 3; ++c) {
+      updated[c][0] += step[c][0];
+      updated[c][1] += step[c][1];
+    }
+    storePair(pair, step, delta);
+    storePair(pair, updated, x);
   });
 }
 

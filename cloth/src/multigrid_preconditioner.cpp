@@ -137,7 +137,7 @@ bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const Part
 
   bool invertible = true;
   for (Level& level : levels_) {
-    if (!level.updateInverse(threads_, partials_))
+    if (!level.update(threads_, partials_))
       invertible = false;
   }
   if (!denseCoarsest_) return invertible;

@@ -20,21 +20,25 @@
 #include <vector>
 
 #include "largesteps/cloth/block_sparse_matrix.h"
+#include "largesteps/cloth/row_pairs.h"
 
 namespace largesteps::cloth {
 
 struct GaussSeidelLevel {
   BlockSparseMatrix matrix;        // in colour order
   std::vector<Index> colourStart;  // rows colourStart[c] .. colourStart[c+1]-1 have colour c
+  RowPairBlocks pairs;             // matrix's blocks two rows at a time, which the kernels read
   std::vector<double> shift;       // (rows) the diagonal shift of D' = D + shift I
-  std::vector<double> inverse;     // (rows x 9) D'_i^-1, row-major
-  Vector extraProduct;             // scratch: E x_old, for a sweep that starts from x != 0
+  // (pairs x 18) D'_i^-1 of the rows of each pair, interleaved like the pairs' blocks.
+  std::vector<double> inverse;
+  Vector extraProduct;  // scratch: E x_old, for a sweep that starts from x != 0
 
   Index rows() const { return matrix.rows(); }
-  // Sizes the smoother's arrays for `matrix`'s pattern.
+  // Sizes the smoother's arrays and pairs the rows for `matrix`'s pattern and colourStart.
   void resize();
-  // Recomputes shift and inverse from `matrix`; false when some D'_i is singular.
-  bool updateInverse(int threads, std::vector<double>& partials);
+  // Takes the values of `matrix` into the pairs and recomputes shift and inverse; false when
+  // some D'_i is singular.
+  bool update(int threads, std::vector<double>& partials);
 };
 
 // x = the forward sweep from x = 0, colour by colour: x_i = D'^-1 (b - L x)_i. The extra blocks

@@ -1,0 +1,51 @@
+#pragma once
+// The blocks of a matrix stored in colour order (multigrid_preconditioner.h), two rows at a time,
+// for the smoother's kernels (gauss_seidel.h).
+//
+// Rows of one colour share no block, so a Gauss-Seidel sweep may relax two of them together.
+// Stored with their blocks interleaved entry by entry (entry e of the k-th block of the first
+// row, then the same entry of the second row's k-th block), the two rows' products
+// sum_k A_ik x_k take one 128-bit vector operation (two doubles: SSE2, the x86-64 baseline, and
+// NEON) where one row at a time takes two scalar ones. The compiler does not vectorise the
+// one-row kernel usefully: its three sums live in one row and each block needs its own x.
+// Measured on a 24x24 pattern, the products of all rows took 10 us paired against 15 us one
+// row at a time (portable C++ with `omp simd`; SSE2 intrinsics were no faster), and a default
+// solve of the 24x24 hanging sheet went from 14.6 to 11.6 million instructions. Each row's
+// arithmetic is that of one row at a time, in the same order: the results are the same bits.
+//
+// Each row keeps its blocks in column order, split in three parts: left of the diagonal, the
+// diagonal, right of it, each padded on the shorter row of the pair with zero blocks, so a
+// kernel can take either off-diagonal part or the whole row of both. A padding block reads the
+// x of the other row's block in the same place (a column the kernel reads anyway: 0 x never
+// meets a stale or non-finite entry). A colour of odd size ends in a pair of one row.
+
+#include <vector>
+
+#include "largesteps/cloth/block_sparse_matrix.h"
+
+namespace largesteps::cloth {
+
+struct RowPairBlocks {
+  struct Pair {
+    Index row = 0;   // the first row; the second, if any, is row + 1
+    Index rows = 0;  // 1 or 2
+    // Paired slots: [begin, diagonal) left of the diagonal, diagonal, (diagonal, end) right.
+    Index begin = 0, diagonal = 0, end = 0;
+  };
+
+  std::vector<Pair> pairs;             // in storage order
+  std::vector<Index> colourPairStart;  // pairs colourPairStart[c] .. [c+1]-1 hold colour c
+  // (paired slots x 2) where the x of each row's block starts: 3 x its column.
+  std::vector<Index> offsets;
+  std::vector<Index> sourceSlots;  // (paired slots x 2) the matrix slot, -1 for padding
+  std::vector<double> values;      // (paired slots x 18) entry e of row l at 18 k + 2 e + l
+
+  Index pairedSlotCount() const { return static_cast<Index>(offsets.size() / 2); }
+  // The pairs and their padding for this pattern, stored in colour order (colourStart as in
+  // colour_order.h). Padding values are zero and stay so.
+  void build(const BlockSparsityPattern& pattern, const std::vector<Index>& colourStart);
+  // Copies the values of `matrix` (of the pattern built for) into the pairs.
+  void fill(const BlockSparseMatrix& matrix, int threads);
+};
+
+}  // namespace largesteps::cloth
