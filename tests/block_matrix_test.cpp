@@ -84,6 +84,18 @@ TEST_CASE("block sparse product and dense copy hold exactly the blocks put in",
     CHECK(relativeDifference(product, expected * vector) < 1e-14);
     CHECK(relativeDifference(product, matrix.toDense() * vector) < 1e-14);
   }
+  // A vector zero but on a few particles, two of them ends of extra blocks (0 and n - 1),
+  // multiplied by their columns alone.
+  {
+    const std::vector<Index> support = {0, 5, n - 1};
+    Vector vector = Vector::Zero(3 * n);
+    for (const Index j : support)
+      vector.segment<3>(3 * j) = uniformVector(generator, 3, -1.0, 1.0);
+    Vector product = Vector::Constant(3 * n, 1e30);
+    std::vector<char> scratch;
+    matrix.multiplySupported(vector, support, scratch, product);
+    CHECK(relativeDifference(product, expected * vector) < 1e-14);
+  }
   // Merging sums the repeated (3, n - 4) into one block and sorts by row; the matrix is the same.
   matrix.mergeExtraBlocks();
   REQUIRE(matrix.extraBlocks().size() == 3);

@@ -62,10 +62,9 @@ void BlockSparseMatrix::addExtraBlock(Index row, Index column, const Matrix3& va
 void BlockSparseMatrix::mergeExtraBlocks() {
   // The order within a (row, column) is std::sort's, the same for the same input: the sums are
   // reproducible bit for bit.
-  std::sort(extraBlocks_.begin(), extraBlocks_.end(),
-            [](const ExtraBlock& a, const ExtraBlock& b) {
-              return a.row != b.row ? a.row < b.row : a.column < b.column;
-            });
+  std::sort(extraBlocks_.begin(), extraBlocks_.end(), [](const ExtraBlock& a, const ExtraBlock& b) {
+    return a.row != b.row ? a.row < b.row : a.column < b.column;
+  });
   std::size_t kept = 0;
   for (std::size_t k = 0; k < extraBlocks_.size(); ++k) {
     if (kept > 0 && extraBlocks_[kept - 1].row == extraBlocks_[k].row &&
@@ -125,6 +124,28 @@ void BlockSparseMatrix::multiply(const Vector& vector, Vector& result) const {
   multiplyRows(*pattern_, values_.data(), vector.data(), result.data(), 0, pattern_->rows);
   for (const ExtraBlock& extra : extraBlocks_) {
     result.segment<3>(3 * extra.row) += extra.value * vector.segment<3>(3 * extra.column);
+  }
+}
+
+void BlockSparseMatrix::multiplySupported(const Vector& vector, const std::vector<Index>& support,
+                                          std::vector<char>& inSupport, Vector& result) const {
+  result.setZero();
+  // The pattern is symmetric: the rows with a block in column j are the columns of row j.
+  for (const Index j : support) {
+    const Vector3 value = vector.segment<3>(3 * j);
+    for (Index slot = pattern_->rowStart[j]; slot < pattern_->rowStart[j + 1]; ++slot) {
+      const Index i = pattern_->columns[slot];
+      result.segment<3>(3 * i) += block(pattern_->findSlot(i, j)) * value;
+    }
+  }
+  if (extraBlocks_.empty())
+    return;
+  inSupport.assign(pattern_->rows, 0);
+  for (const Index j : support)
+    inSupport[j] = 1;
+  for (const ExtraBlock& extra : extraBlocks_) {
+    if (inSupport[extra.column])
+      result.segment<3>(3 * extra.row) += extra.value * vector.segment<3>(3 * extra.column);
   }
 }
 

@@ -106,6 +106,8 @@ void forEachPairByColour(const GaussSeidelLevel& level, bool forward, int thread
 void residualAfterSweep(const GaussSeidelLevel& level, const Vector& change, Vector& residual,
                         bool upper, int threads) {
   const RowPairBlocks& pairs = level.pairs;
+  // Without extra blocks the shift is zero, and so is its term.
+  const bool extras = !level.matrix.extraBlocks().empty();
   const double* shift = level.shift.data();
   const double* delta = change.data();
   double* out = residual.data();
@@ -114,12 +116,14 @@ void residualAfterSweep(const GaussSeidelLevel& level, const Vector& change, Vec
       [&](Index begin, Index end) {
         for (Index p = begin; p < end; ++p) {
           const RowPairBlocks::Pair& pair = pairs.pairs[p];
-          PairSums r;
-          loadPair(pair, delta, r);
-          const double s[2] = {shift[pair.row], pair.rows == 2 ? shift[pair.row + 1] : 0.0};
-          for (int c = 0; c < 3; ++c) {
-            r[c][0] *= s[0];
-            r[c][1] *= s[1];
+          PairSums r = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}};
+          if (extras) {
+            loadPair(pair, delta, r);
+            const double s[2] = {shift[pair.row], pair.rows == 2 ? shift[pair.row + 1] : 0.0};
+            for (int c = 0; c < 3; ++c) {
+              r[c][0] *= s[0];
+              r[c][1] *= s[1];
+            }
           }
           if (upper) {
             subtractPairProducts(pairs, delta, pair.diagonal + 1, pair.end, r);

@@ -52,7 +52,17 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
 
   PcgResult result;
   // c = S (b - A z), from the unfiltered matrix, in the caller's order (product_ is scratch).
-  matrix.multiplyAndDot(targetVelocityChange, product_, threads_, partials_);
+  // z is zero but for constrained particles, usually a few: then A z takes their columns alone.
+  support_.clear();
+  for (Index i = 0; i < n; ++i) {
+    if (particle(targetVelocityChange, i) != Vector3::Zero())
+      support_.push_back(i);
+  }
+  if (4 * static_cast<Index>(support_.size()) < n) {
+    matrix.multiplySupported(targetVelocityChange, support_, inSupport_, product_);
+  } else {
+    matrix.multiplyAndDot(targetVelocityChange, product_, threads_, partials_);
+  }
   residual_ = rightHandSide - product_;
   filter.apply(residual_);
   if (!multigrid_.update(matrix, filter, threads_)) {
@@ -145,14 +155,17 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
         threads_, n, partials_,
         [&](Index b, Index e) {
           double sum = 0.0;
+          // Written out per component: as a loop of three the compiler kept its counter.
           for (Index i = b; i < e; ++i) {
-            double speedSquared = 0.0;
-            for (Index k = 3 * i; k < 3 * i + 3; ++k) {
-              y[k] += alpha * p[k];
-              r[k] -= alpha * q[k];
-              speedSquared += (y[k] + z[k]) * (y[k] + z[k]);
-            }
-            sum += mass[i] * speedSquared;
+            const Index k = 3 * i;
+            y[k] += alpha * p[k];
+            y[k + 1] += alpha * p[k + 1];
+            y[k + 2] += alpha * p[k + 2];
+            r[k] -= alpha * q[k];
+            r[k + 1] -= alpha * q[k + 1];
+            r[k + 2] -= alpha * q[k + 2];
+            const double v0 = y[k] + z[k], v1 = y[k + 1] + z[k + 1], v2 = y[k + 2] + z[k + 2];
+            sum += mass[i] * (v0 * v0 + v1 * v1 + v2 * v2);
           }
           return sum;
         },

@@ -82,6 +82,12 @@ class BlockSparseMatrix {
   double multiplyAndDot(const Vector& vector, Vector& result, int threads,
                         std::vector<double>& partials) const;
 
+  // result = this * vector for a vector that is zero outside the particles `support` (each
+  // listed once): the columns of the support alone, so a handful of pinned particles costs a
+  // handful of columns. `inSupport` is scratch (one flag per row).
+  void multiplySupported(const Vector& vector, const std::vector<Index>& support,
+                         std::vector<char>& inSupport, Vector& result) const;
+
   // The block (row, column) whether in the pattern, extra or absent (zero); for tests and tools.
   Matrix3 blockAt(Index row, Index column) const;
   // Dense copy, for tests on small systems.

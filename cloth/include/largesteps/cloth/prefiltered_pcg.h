@@ -49,6 +49,8 @@ class PrefilteredPcg {
   Vector residual_, direction_, product_, preconditioned_, solution_, cycleResidual_,
       productOfPreconditioned_;
   std::vector<double> partials_;
+  std::vector<Index> support_;  // the particles where z is not zero
+  std::vector<char> inSupport_;
   int threads_ = 1;
 };
 
