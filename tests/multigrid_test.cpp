@@ -231,6 +231,17 @@ TEST_CASE("the multigrid cycle is a symmetric positive definite linear operator"
     const SceneSystem system = hangingSheetSystem(16, 5);
     checkSymmetricPositiveDefinite(system.matrix, system.filter, 24);
   }
+  SECTION("a 24x24 hanging sheet after 5 frames: a W-cycle above a V-cycle") {
+    // Levels of 576, 144, 36 and 9 rows: the 144-row level is visited twice, the 36-row one
+    // (fewer than revisitRows) once per visit, so both kinds of visit meet in one cycle.
+    const SceneSystem system = hangingSheetSystem(24, 5);
+    MultigridPreconditioner levels;
+    levels.build(system.matrix.sharedPattern(), MultigridSettings{});
+    REQUIRE(levels.levelCount() == 4);
+    REQUIRE(levels.levelRows(1) >= MultigridSettings{}.revisitRows);
+    REQUIRE(levels.levelRows(2) < MultigridSettings{}.revisitRows);
+    checkSymmetricPositiveDefinite(system.matrix, system.filter, 29);
+  }
   SECTION("a 16x16 hanging sheet after 5 frames, V-cycle") {
     // For contrast with the W-cycle above: with coarseVisits = 1 no coarse level is revisited,
     // so a fault in the revisit shows above and not here.

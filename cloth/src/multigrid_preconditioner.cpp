@@ -140,7 +140,8 @@ bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const Part
     if (!level.update(threads_, partials_))
       invertible = false;
   }
-  if (!denseCoarsest_) return invertible;
+  if (!denseCoarsest_)
+    return invertible;
   // The coarsest level, dense: a few dozen rows, so its Cholesky factor costs microseconds.
   const BlockSparseMatrix& last = levels_.back().matrix;
   const BlockSparsityPattern& lastPattern = last.pattern();
@@ -185,6 +186,10 @@ void MultigridPreconditioner::restrictResidual(const Level& fine, Vector& coarse
       kVectorParallelThreshold / 3);
 }
 
+int MultigridPreconditioner::visitsOf(std::size_t l) const {
+  return l == 1 || levels_[l].rows() >= settings_.revisitRows ? settings_.coarseVisits : 1;
+}
+
 void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, Vector& solution) {
   Level& level = levels_[l];
   if (l + 1 == levels_.size()) {
@@ -211,7 +216,7 @@ void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, 
   restrictResidual(level, coarse.rightHandSide);
   cycle(l + 1, coarse.rightHandSide, coarse.solution);
   if (l + 2 < levels_.size()) {
-    for (int visit = 1; visit < settings_.coarseVisits; ++visit) {
+    for (int visit = 1; visit < visitsOf(l + 1); ++visit) {
       // The coarse level's last operation was its backward sweep, so its residual (of the sum
       // of all visits so far) is half a product away.
       Vector& revisit = coarse.revisitRightHandSide;
@@ -276,10 +281,12 @@ double MultigridPreconditioner::bytesPerApplication() const {
   // and back substitution), or is relaxed by a forward sweep from zero and a backward one.
   const int sweeps = std::max(1, settings_.smoothingSweeps);
   double bytes = 0.0;
-  double visits = 1.0;
+  double visits = 1.0;  // of level l per application
   for (std::size_t l = 0; l < levels_.size(); ++l) {
     const BlockSparsityPattern& pattern = levels_[l].matrix.pattern();
     const double matrixBytes = 76.0 * pattern.slotCount() + 4.0 * pattern.rows;
+    if (l > 0)
+      visits *= l + 1 < levels_.size() ? visitsOf(l) : 1;  // the coarsest: once per visit above
     if (l + 1 == levels_.size()) {
       const double n = static_cast<double>(coarsest_.rows());
       bytes += denseCoarsest_ ? visits * 8.0 * n * n : visits * 1.5 * matrixBytes;
@@ -287,9 +294,7 @@ double MultigridPreconditioner::bytesPerApplication() const {
     }
     bytes += visits * 2.0 * sweeps * matrixBytes;
     if (l > 0)
-      bytes += 0.5 * (visits - visits / settings_.coarseVisits) * matrixBytes;
-    if (l + 2 < levels_.size())
-      visits *= settings_.coarseVisits;
+      bytes += 0.5 * (visits - visits / visitsOf(l)) * matrixBytes;
   }
   return bytes;
 }

@@ -14,7 +14,8 @@
 //     level is factored densely (Cholesky).
 //   Per application: one multicolour block Gauss-Seidel sweep (gauss_seidel.h) before each
 //     coarse correction and one in reverse colour order after it; the coarse correction is
-//     scaled and each coarse level visited `coarseVisits` times (2: a W-cycle). The sweep before
+//     scaled and each coarse level visited `coarseVisits` times (2: a W-cycle; small levels once,
+//     see revisitRows). The sweep before
 //     starts from zero and reads half the blocks, and the residuals that the restriction and a
 //     second visit need come from half a product with the last sweep's change. The cycle is a
 //     fixed, symmetric positive definite operator, so plain PCG applies.
@@ -53,6 +54,13 @@ struct MultigridSettings {
   // Cycles on each coarse level per visit: 1 is a V-cycle, 2 a W-cycle (each coarse level is
   // solved twice as well, so the deep levels lose less of what the two-level method gains).
   int coarseVisits = 2;
+  // Coarse levels of fewer rows are visited once, except the first coarse level: one cycle
+  // nearly solves a level that small (its own coarse levels are smaller still), so a second
+  // visit costs more than it gains. Measured on hanging sheets, against revisiting every level
+  // (iterations over 15 solves; instructions per solve): 24x24 194 against 192 and 0.94x,
+  // 32x32 196 against 195 and 0.94x, 64x64 239 against 248 and 0.94x, 128x128 333 against 332;
+  // 16x16 (levels of 256, 64 and 16 rows) is unchanged by the exception (a V-cycle took 225).
+  Index revisitRows = 100;
 };
 
 class MultigridPreconditioner {
@@ -71,6 +79,7 @@ class MultigridPreconditioner {
     settings_.smoothingSweeps = settings.smoothingSweeps;
     settings_.coarseCorrectionScale = settings.coarseCorrectionScale;
     settings_.coarseVisits = settings.coarseVisits;
+    settings_.revisitRows = settings.revisitRows;
   }
 
   // Takes A (the caller's numbering) and the filter S, and sets the finest level to
@@ -110,6 +119,8 @@ class MultigridPreconditioner {
     std::vector<Index> fineSlotStart, fineSlots;  // per coarse slot: the fine slots summed into it
   };
 
+  // How often a visit of level l - 1 visits level l >= 1 (MultigridSettings::revisitRows).
+  int visitsOf(std::size_t l) const;
   void galerkin(const Level& fine, Level& coarse);
   void cycle(std::size_t level, const Vector& rightHandSide, Vector& solution);
   // Sums the fine level's residual (fine.residual) over each aggregate.
