@@ -1,10 +1,17 @@
 #include "largesteps/cloth/gauss_seidel.h"
 
+#include <memory>
+
 #include "largesteps/cloth/parallel.h"
 
 namespace largesteps::cloth {
 
 namespace {
+
+// The pairs' blocks and inverses are 18 doubles (144 bytes) each in std::vectors, so they sit on
+// 16-byte boundaries when the allocator gives that: the kernels tell the compiler, which then
+// reads them as operands of the vector instructions instead of loading them separately.
+static_assert(__STDCPP_DEFAULT_NEW_ALIGNMENT__ >= 16);
 
 // The running sums of a pair of rows (row_pairs.h): component c of row l at sum[c][l].
 using PairSums = double[3][2];
@@ -19,7 +26,7 @@ inline void subtractPairProducts(const RowPairBlocks& pairs, const double* x, In
   double r0[2] = {sums[0][0], sums[0][1]}, r1[2] = {sums[1][0], sums[1][1]},
          r2[2] = {sums[2][0], sums[2][1]};
   for (Index k = first; k < last; ++k) {
-    const double* a = values + 18 * k;
+    const double* a = std::assume_aligned<16>(values + 18 * k);
     const double* xa = x + offsets[2 * k];
     const double* xb = x + offsets[2 * k + 1];
     const double x0[2] = {xa[0], xb[0]}, x1[2] = {xa[1], xb[1]}, x2[2] = {xa[2], xb[2]};
@@ -71,7 +78,8 @@ inline void storePair(const RowPairBlocks::Pair& pair, const PairSums sums, doub
 }
 
 // out = D r for the pair's two 3x3 blocks D, stored interleaved like the pairs' blocks.
-inline void multiplyPairBlocks(const double* d, const PairSums r, PairSums out) {
+inline void multiplyPairBlocks(const double* blocks, const PairSums r, PairSums out) {
+  const double* d = std::assume_aligned<16>(blocks);
 #pragma omp simd
   for (int lane = 0; lane < 2; ++lane) {
     for (int c = 0; c < 3; ++c) {

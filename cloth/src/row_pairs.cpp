@@ -59,17 +59,19 @@ void RowPairBlocks::build(const BlockSparsityPattern& pattern,
 }
 
 void RowPairBlocks::fill(const BlockSparseMatrix& matrix, int threads) {
+  static constexpr double kZeroBlock[9] = {};
   const double* source = matrix.values();
   double* target = values.data();
   const Index* slots = sourceSlots.data();
   parallelFor(threads, pairedSlotCount(), [&](Index begin, Index end) {
     for (Index k = begin; k < end; ++k) {
-      for (Index lane = 0; lane < 2; ++lane) {
-        const Index slot = slots[2 * k + lane];
-        if (slot < 0)
-          continue;
-        for (int entry = 0; entry < 9; ++entry)
-          target[18 * k + 2 * entry + lane] = source[9 * slot + entry];
+      // Padding copies zeros: no branch per entry, and both rows interleave in one pass.
+      const double* first = slots[2 * k] >= 0 ? source + 9 * slots[2 * k] : kZeroBlock;
+      const double* second = slots[2 * k + 1] >= 0 ? source + 9 * slots[2 * k + 1] : kZeroBlock;
+      double* out = target + 18 * k;
+      for (int entry = 0; entry < 9; ++entry) {
+        out[2 * entry] = first[entry];
+        out[2 * entry + 1] = second[entry];
       }
     }
   });
