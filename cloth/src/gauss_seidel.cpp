@@ -1,6 +1,7 @@
 #include "largesteps/cloth/gauss_seidel.h"
 
 #include <memory>
+#include <type_traits>
 
 #include "largesteps/cloth/parallel.h"
 
@@ -51,29 +52,26 @@ inline void subtractPairProducts(const RowPairBlocks& pairs, const double* x, In
   }
 }
 
-// sums = the pair's rows of v (zero for the missing second row).
+// sums = the pair's rows of v: both (`full`) or the first, the second's sums zero. A pair of
+// one row ends a colour of odd size; the others take the straight path, without a test per
+// entry, which keeps the sums in registers.
+template <bool full>
 inline void loadPair(const RowPairBlocks::Pair& pair, const double* v, PairSums sums) {
   const double* first = v + 3 * pair.row;
-  if (pair.rows == 2) {
-    for (int lane = 0; lane < 2; ++lane) {
-      for (int c = 0; c < 3; ++c)
-        sums[c][lane] = first[3 * lane + c];
-    }
-  } else {
-    for (int c = 0; c < 3; ++c) {
-      sums[c][0] = first[c];
-      sums[c][1] = 0.0;
-    }
+  for (int c = 0; c < 3; ++c) {
+    sums[c][0] = first[c];
+    sums[c][1] = full ? first[3 + c] : 0.0;
   }
 }
 
-// The pair's rows of v = sums (the missing second row's sums are dropped).
+// The pair's rows of v = sums (the second row's only when `full`).
+template <bool full>
 inline void storePair(const RowPairBlocks::Pair& pair, const PairSums sums, double* v) {
   double* first = v + 3 * pair.row;
-  const int rows = pair.rows == 2 ? 2 : 1;
-  for (int lane = 0; lane < rows; ++lane) {
-    for (int c = 0; c < 3; ++c)
-      first[3 * lane + c] = sums[c][lane];
+  for (int c = 0; c < 3; ++c) {
+    first[c] = sums[c][0];
+    if (full)
+      first[3 + c] = sums[c][1];
   }
 }
 
@@ -89,8 +87,9 @@ inline void multiplyPairBlocks(const double* blocks, const PairSums r, PairSums 
   }
 }
 
-// Calls body(p) for the pairs p of each colour in turn (forward or in reverse), the pairs of
-// one colour on up to `threads` threads (a pair is two rows: the threshold stays 128 rows).
+// Calls body(p, full) for the pairs p of each colour in turn (forward or in reverse), the
+// pairs of one colour on up to `threads` threads (a pair is two rows: the threshold stays 128
+// rows); `full` is std::true_type for a pair of two rows, std::false_type for one.
 template <class Body>
 void forEachPairByColour(const GaussSeidelLevel& level, bool forward, int threads, Body&& body) {
   const RowPairBlocks& pairs = level.pairs;
@@ -102,8 +101,13 @@ void forEachPairByColour(const GaussSeidelLevel& level, bool forward, int thread
     parallelFor(
         threads, count,
         [&](Index begin, Index end) {
-          for (Index p = first + begin; p < first + end; ++p)
-            body(p);
+          for (Index p = first + begin; p < first + end; ++p) {
+            if (pairs.pairs[p].rows == 2) {
+              body(p, std::true_type{});
+            } else {
+              body(p, std::false_type{});
+            }
+          }
         },
         kParallelThreshold / 2);
   }
@@ -119,26 +123,32 @@ void residualAfterSweep(const GaussSeidelLevel& level, const Vector& change, Vec
   const double* shift = level.shift.data();
   const double* delta = change.data();
   double* out = residual.data();
+  auto residualOfPair = [&](const RowPairBlocks::Pair& pair, auto full) {
+    PairSums r = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}};
+    if (extras) {
+      loadPair<full>(pair, delta, r);
+      const double s[2] = {shift[pair.row], full ? shift[pair.row + 1] : 0.0};
+      for (int c = 0; c < 3; ++c) {
+        r[c][0] *= s[0];
+        r[c][1] *= s[1];
+      }
+    }
+    if (upper) {
+      subtractPairProducts(pairs, delta, pair.diagonal + 1, pair.end, r);
+    } else {
+      subtractPairProducts(pairs, delta, pair.begin, pair.diagonal, r);
+    }
+    storePair<full>(pair, r, out);
+  };
   parallelFor(
       threads, static_cast<Index>(pairs.pairs.size()),
       [&](Index begin, Index end) {
         for (Index p = begin; p < end; ++p) {
-          const RowPairBlocks::Pair& pair = pairs.pairs[p];
-          PairSums r = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}};
-          if (extras) {
-            loadPair(pair, delta, r);
-            const double s[2] = {shift[pair.row], pair.rows == 2 ? shift[pair.row + 1] : 0.0};
-            for (int c = 0; c < 3; ++c) {
-              r[c][0] *= s[0];
-              r[c][1] *= s[1];
-            }
-          }
-          if (upper) {
-            subtractPairProducts(pairs, delta, pair.diagonal + 1, pair.end, r);
+          if (pairs.pairs[p].rows == 2) {
+            residualOfPair(pairs.pairs[p], std::true_type{});
           } else {
-            subtractPairProducts(pairs, delta, pair.begin, pair.diagonal, r);
+            residualOfPair(pairs.pairs[p], std::false_type{});
           }
-          storePair(pair, r, out);
         }
       },
       kParallelThreshold / 2);
@@ -193,15 +203,15 @@ void forwardSweepFromZero(const GaussSeidelLevel& level, const Vector& rightHand
   const double* inverse = level.inverse.data();
   const double* b = rightHandSide.data();
   double* x = solution.data();
-  forEachPairByColour(level, true, threads, [&](Index p) {
+  forEachPairByColour(level, true, threads, [&](Index p, auto full) {
     const RowPairBlocks::Pair& pair = level.pairs.pairs[p];
     // Only earlier colours, left of the diagonal, have been written; the rest of x is zero
     // (or stale, and never read).
     PairSums r, solved;
-    loadPair(pair, b, r);
+    loadPair<full>(pair, b, r);
     subtractPairProducts(level.pairs, x, pair.begin, pair.diagonal, r);
     multiplyPairBlocks(inverse + 18 * p, r, solved);
-    storePair(pair, solved, x);
+    storePair<full>(pair, solved, x);
   });
 }
 
@@ -221,14 +231,14 @@ void sweep(GaussSeidelLevel& level, const Vector& rightHandSide, Vector& solutio
   const double* t = level.extraProduct.data();
   double* x = solution.data();
   double* delta = change.data();
-  forEachPairByColour(level, forward, threads, [&](Index p) {
+  forEachPairByColour(level, forward, threads, [&](Index p, auto full) {
     const RowPairBlocks::Pair& pair = level.pairs.pairs[p];
     // In place, so the rows of the colours already relaxed enter with their new values.
     PairSums r, step, updated;
-    loadPair(pair, b, r);
+    loadPair<full>(pair, b, r);
     if (extras) {
       PairSums extra;
-      loadPair(pair, t, extra);
+      loadPair<full>(pair, t, extra);
       for (int c = 0; c < 3; ++c) {
         r[c][0] -= extra[c][0];
         r[c][1] -= extra[c][1];
@@ -236,13 +246,13 @@ void sweep(GaussSeidelLevel& level, const Vector& rightHandSide, Vector& solutio
     }
     subtractPairProducts(level.pairs, x, pair.begin, pair.end, r);
     multiplyPairBlocks(inverse + 18 * p, r, step);
-    loadPair(pair, x, updated);
+    loadPair<full>(pair, x, updated);
     for (int c = 0; c < 3; ++c) {
       updated[c][0] += step[c][0];
       updated[c][1] += step[c][1];
     }
-    storePair(pair, step, delta);
-    storePair(pair, updated, x);
+    storePair<full>(pair, step, delta);
+    storePair<full>(pair, updated, x);
   });
 }
 
