@@ -1,8 +1,9 @@
 // Checks of the multigrid smoother's kernels (gauss_seidel.h) against the textbook block
 // Gauss-Seidel sweep they replace, written here on dense matrices: the forward sweep from zero
-// that reads only the blocks left of the diagonal, the full sweeps, and the residuals computed
-// from half a product after a sweep, with and without stiff blocks off the pattern. The kernels
-// read the blocks two rows at a time (row_pairs.h), so these check that storage as well.
+// that reads only the blocks left of the diagonal, the full sweeps, the residuals computed
+// from half a product after a sweep, and the product, with and without stiff blocks off the
+// pattern. The kernels read the blocks two rows at a time (row_pairs.h), so these check that
+// storage as well.
 
 #include <catch2/catch.hpp>
 
@@ -25,54 +26,65 @@ namespace {
 // its colouring as a multigrid level is: random rank-one couplings on every pattern entry (a
 // graph Laplacian) plus a small mass; with `springFactor` > 0, contact-like springs off the
 // pattern that much stiffer than the largest diagonal entry.
-GaussSeidelLevel makeLevel(double springFactor, unsigned seed) {
+// The matrix, and the level that holds it (its blocks in pairs, row_pairs.h).
+struct TestLevel {
+  BlockSparseMatrix matrix;
+  GaussSeidelLevel level;
+};
+
+TestLevel makeLevel(double springFactor, unsigned seed) {
   const auto asset =
       ClothAsset::fromMesh(makeGridSheet(16, 1.0, 1.0, Vector3::Zero(), Vector3::UnitY()));
-  GaussSeidelLevel level;
+  TestLevel test;
+  GaussSeidelLevel& level = test.level;
+  BlockSparseMatrix& matrix = test.matrix;
   std::vector<Index> positionOf, sourceSlot;
   const std::vector<Index> order = colourOrder(*asset->pattern(), level.colourStart);
-  level.matrix = BlockSparseMatrix(std::make_shared<const BlockSparsityPattern>(
+  matrix = BlockSparseMatrix(std::make_shared<const BlockSparsityPattern>(
       renumber(*asset->pattern(), order, positionOf, sourceSlot)));
-  const BlockSparsityPattern& pattern = level.matrix.pattern();
+  const BlockSparsityPattern& pattern = matrix.pattern();
   std::mt19937 generator(seed);
   for (Index i = 0; i < pattern.rows; ++i) {
     for (Index slot = pattern.rowStart[i]; slot < pattern.rowStart[i + 1]; ++slot) {
       const Index j = pattern.columns[slot];
       if (j == i)
-        level.matrix.block(slot) += 0.01 * Matrix3::Identity();
+        matrix.block(slot) += 0.01 * Matrix3::Identity();
       if (j <= i)
         continue;
       const Vector3 normal = randomUnitVector(generator);
       const Matrix3 coupling =
           largesteps::testing::uniform(generator, 0.5, 2.0) * normal * normal.transpose();
-      level.matrix.addExtraBlock(i, i, coupling);  // in the pattern: added to its slots
-      level.matrix.addExtraBlock(j, j, coupling);
-      level.matrix.addExtraBlock(i, j, -coupling);
-      level.matrix.addExtraBlock(j, i, -coupling);
+      matrix.addExtraBlock(i, i, coupling);  // in the pattern: added to its slots
+      matrix.addExtraBlock(j, j, coupling);
+      matrix.addExtraBlock(i, j, -coupling);
+      matrix.addExtraBlock(j, i, -coupling);
     }
   }
-  REQUIRE(level.matrix.extraBlocks().empty());
+  REQUIRE(matrix.extraBlocks().empty());
   if (springFactor > 0.0) {
-    addContactSprings(level.matrix, springFactor, {}, 20, generator);
-    level.matrix.mergeExtraBlocks();
-    REQUIRE(!level.matrix.extraBlocks().empty());
+    addContactSprings(matrix, springFactor, {}, 20, generator);
+    matrix.mergeExtraBlocks();
+    REQUIRE(!matrix.extraBlocks().empty());
   }
+  level.pattern = matrix.sharedPattern();
+  level.extraBlocks = matrix.extraBlocks();
   level.resize();
+  level.pairs.fill(matrix.values(), nullptr, 1);
   std::vector<double> partials;
   REQUIRE(level.update(1, partials));
-  return level;
+  return test;
 }
 
-// The level's matrix split into its pattern part and its extra blocks E, dense.
+// A matrix split into its pattern part and its extra blocks E, dense.
 struct DenseParts {
   Eigen::MatrixXd pattern, extras;
 };
 
-DenseParts denseParts(const GaussSeidelLevel& level) {
-  BlockSparseMatrix patternOnly = level.matrix;
+DenseParts denseParts(const BlockSparseMatrix& matrix) {
+  BlockSparseMatrix patternOnly = matrix;
   patternOnly.extraBlocks().clear();
   DenseParts parts{patternOnly.toDense(), {}};
-  parts.extras = level.matrix.toDense() - parts.pattern;
+  parts.extras = matrix.toDense() - parts.pattern;
   return parts;
 }
 
@@ -83,7 +95,7 @@ Vector referenceSweep(const GaussSeidelLevel& level, const DenseParts& parts, co
                       Vector x, bool forward) {
   const Index rows = level.rows();
   std::vector<double> shift(rows, 0.0);
-  for (const BlockSparseMatrix::ExtraBlock& extra : level.matrix.extraBlocks())
+  for (const BlockSparseMatrix::ExtraBlock& extra : level.extraBlocks)
     shift[extra.row] += extra.value.norm();
   const Vector extraProduct = parts.extras * x;
   const Index colours = static_cast<Index>(level.colourStart.size()) - 1;
@@ -110,8 +122,9 @@ TEST_CASE("Gauss-Seidel kernels match the textbook sweep and residual",
           "[multigrid][gauss-seidel]") {
   for (const double springFactor : {0.0, 1000.0}) {
     CAPTURE(springFactor);
-    GaussSeidelLevel level = makeLevel(springFactor, 51);
-    const DenseParts parts = denseParts(level);
+    TestLevel test = makeLevel(springFactor, 51);
+    GaussSeidelLevel& level = test.level;
+    const DenseParts parts = denseParts(test.matrix);
     const Eigen::MatrixXd matrix = parts.pattern + parts.extras;
     const Eigen::Index size = 3 * level.rows();
     REQUIRE(level.colourStart.size() > 3);  // several colours, so the order matters
@@ -122,6 +135,11 @@ TEST_CASE("Gauss-Seidel kernels match the textbook sweep and residual",
     CHECK(std::count(level.pairs.sourceSlots.begin(), level.pairs.sourceSlots.end(), -1) > 0);
     std::mt19937 generator(52);
     const Vector b = uniformVector(generator, size, -1.0, 1.0);
+
+    // The product with the level's matrix, pattern and extra blocks.
+    Vector product(size);
+    multiply(level, b, product, 1);
+    CHECK(relativeDifference(product, matrix * b) < 1e-14);
 
     // From zero: only the blocks left of the diagonal, against the full textbook sweep.
     Vector fromZero = uniformVector(generator, size, -1.0, 1.0);  // overwritten, never read
@@ -161,7 +179,8 @@ TEST_CASE("Gauss-Seidel kernels give the same bits on one thread and on two",
           "[multigrid][gauss-seidel]") {
   // 16x16 colours hold fewer rows than kParallelThreshold, so this checks the row passes
   // (residuals) on two threads; multigrid_test.cpp covers the sweeps at 128x128.
-  GaussSeidelLevel level = makeLevel(10.0, 53);
+  TestLevel test = makeLevel(10.0, 53);
+  GaussSeidelLevel& level = test.level;
   std::mt19937 generator(54);
   const Eigen::Index size = 3 * level.rows();
   const Vector b = uniformVector(generator, size, -1.0, 1.0);

@@ -343,7 +343,7 @@ TEST_CASE("the cycle's residual from its last sweep equals the direct residual",
     const Vector in = uniformVector(generator, 3 * system.matrix.rows(), -1.0, 1.0);
     Vector out(in.size()), residual(in.size()), product(in.size());
     multigrid.applyInOrder(in, out, &residual);
-    multigrid.finestMatrix().multiply(out, product);
+    multigrid.multiplyFinest(out, product);
     const Vector direct = in - product;
     CAPTURE(multigrid.levelCount(), settings.coarsestRows, direct.norm() / in.norm());
     CHECK((residual - direct).norm() < 1e-12 * (in.norm() + product.norm()));

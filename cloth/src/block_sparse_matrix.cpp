@@ -60,21 +60,26 @@ void BlockSparseMatrix::addExtraBlock(Index row, Index column, const Matrix3& va
 }
 
 void BlockSparseMatrix::mergeExtraBlocks() {
+  cloth::mergeExtraBlocks(extraBlocks_);
+}
+
+void mergeExtraBlocks(std::vector<BlockSparseMatrix::ExtraBlock>& blocks) {
+  using ExtraBlock = BlockSparseMatrix::ExtraBlock;
   // The order within a (row, column) is std::sort's, the same for the same input: the sums are
   // reproducible bit for bit.
-  std::sort(extraBlocks_.begin(), extraBlocks_.end(), [](const ExtraBlock& a, const ExtraBlock& b) {
+  std::sort(blocks.begin(), blocks.end(), [](const ExtraBlock& a, const ExtraBlock& b) {
     return a.row != b.row ? a.row < b.row : a.column < b.column;
   });
   std::size_t kept = 0;
-  for (std::size_t k = 0; k < extraBlocks_.size(); ++k) {
-    if (kept > 0 && extraBlocks_[kept - 1].row == extraBlocks_[k].row &&
-        extraBlocks_[kept - 1].column == extraBlocks_[k].column) {
-      extraBlocks_[kept - 1].value += extraBlocks_[k].value;
+  for (std::size_t k = 0; k < blocks.size(); ++k) {
+    if (kept > 0 && blocks[kept - 1].row == blocks[k].row &&
+        blocks[kept - 1].column == blocks[k].column) {
+      blocks[kept - 1].value += blocks[k].value;
     } else {
-      extraBlocks_[kept++] = extraBlocks_[k];
+      blocks[kept++] = blocks[k];
     }
   }
-  extraBlocks_.resize(kept);
+  blocks.resize(kept);
 }
 
 namespace {

@@ -119,7 +119,7 @@ void residualAfterSweep(const GaussSeidelLevel& level, const Vector& change, Vec
                         bool upper, int threads) {
   const RowPairBlocks& pairs = level.pairs;
   // Without extra blocks the shift is zero, and so is its term.
-  const bool extras = !level.matrix.extraBlocks().empty();
+  const bool extras = !level.extraBlocks.empty();
   const double* shift = level.shift.data();
   const double* delta = change.data();
   double* out = residual.data();
@@ -152,7 +152,7 @@ void residualAfterSweep(const GaussSeidelLevel& level, const Vector& change, Vec
         }
       },
       kParallelThreshold / 2);
-  for (const BlockSparseMatrix::ExtraBlock& extra : level.matrix.extraBlocks()) {
+  for (const BlockSparseMatrix::ExtraBlock& extra : level.extraBlocks) {
     residual.segment<3>(3 * extra.row) -= extra.value * change.segment<3>(3 * extra.column);
   }
 }
@@ -160,16 +160,15 @@ void residualAfterSweep(const GaussSeidelLevel& level, const Vector& change, Vec
 }  // namespace
 
 void GaussSeidelLevel::resize() {
-  pairs.build(matrix.pattern(), colourStart);
+  pairs.build(*pattern, colourStart);
   shift.assign(rows(), 0.0);
   inverse.assign(18 * pairs.pairs.size(), 0.0);
   extraProduct.setZero(3 * rows());
 }
 
 bool GaussSeidelLevel::update(int threads, std::vector<double>& partials) {
-  pairs.fill(matrix, threads);
   std::fill(shift.begin(), shift.end(), 0.0);
-  for (const BlockSparseMatrix::ExtraBlock& extra : matrix.extraBlocks()) {
+  for (const BlockSparseMatrix::ExtraBlock& extra : extraBlocks) {
     shift[extra.row] += extra.value.norm();
   }
   const Index pairCount = static_cast<Index>(pairs.pairs.size());
@@ -181,7 +180,7 @@ bool GaussSeidelLevel::update(int threads, std::vector<double>& partials) {
           const RowPairBlocks::Pair& pair = pairs.pairs[p];
           for (Index lane = 0; lane < pair.rows; ++lane) {
             const Index i = pair.row + lane;
-            Matrix3 diagonal = matrix.diagonalBlock(i);
+            Matrix3 diagonal = pairs.block(pattern->diagonalSlot[i]);
             diagonal.diagonal().array() += shift[i];
             const Matrix3 blockInverse = diagonal.inverse();
             if (!blockInverse.allFinite())
@@ -196,6 +195,36 @@ bool GaussSeidelLevel::update(int threads, std::vector<double>& partials) {
       },
       kParallelThreshold / 2);
   return singular == 0.0;
+}
+
+void multiply(const GaussSeidelLevel& level, const Vector& x, Vector& out, int threads) {
+  const RowPairBlocks& pairs = level.pairs;
+  const double* in = x.data();
+  double* result = out.data();
+  auto productOfPair = [&](const RowPairBlocks::Pair& pair, auto full) {
+    PairSums sums = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}};
+    subtractPairProducts(pairs, in, pair.begin, pair.end, sums);
+    for (int c = 0; c < 3; ++c) {
+      sums[c][0] = -sums[c][0];
+      sums[c][1] = -sums[c][1];
+    }
+    storePair<full>(pair, sums, result);
+  };
+  parallelFor(
+      threads, static_cast<Index>(pairs.pairs.size()),
+      [&](Index begin, Index end) {
+        for (Index p = begin; p < end; ++p) {
+          if (pairs.pairs[p].rows == 2) {
+            productOfPair(pairs.pairs[p], std::true_type{});
+          } else {
+            productOfPair(pairs.pairs[p], std::false_type{});
+          }
+        }
+      },
+      kParallelThreshold / 2);
+  for (const BlockSparseMatrix::ExtraBlock& extra : level.extraBlocks) {
+    out.segment<3>(3 * extra.row) += extra.value * x.segment<3>(3 * extra.column);
+  }
 }
 
 void forwardSweepFromZero(const GaussSeidelLevel& level, const Vector& rightHandSide,
@@ -217,11 +246,10 @@ void forwardSweepFromZero(const GaussSeidelLevel& level, const Vector& rightHand
 
 void sweep(GaussSeidelLevel& level, const Vector& rightHandSide, Vector& solution, Vector& change,
            bool forward, int threads) {
-  const BlockSparseMatrix& a = level.matrix;
-  const bool extras = !a.extraBlocks().empty();
+  const bool extras = !level.extraBlocks.empty();
   if (extras) {
     level.extraProduct.setZero();
-    for (const BlockSparseMatrix::ExtraBlock& extra : a.extraBlocks()) {
+    for (const BlockSparseMatrix::ExtraBlock& extra : level.extraBlocks) {
       level.extraProduct.segment<3>(3 * extra.row) +=
           extra.value * solution.segment<3>(3 * extra.column);
     }

@@ -29,7 +29,7 @@ void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> 
   position = positionOf_;
   while (true) {
     Level& level = levels_.emplace_back();
-    level.matrix = BlockSparseMatrix(stored);
+    level.pattern = stored;
     level.colourStart = colourStart;
     level.resize();
     for (Vector* vector : {&level.rightHandSide, &level.solution, &level.residual, &level.change,
@@ -69,10 +69,10 @@ void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> 
     }
     for (Index s = 0; s < coarseSlots; ++s)
       level.fineSlotStart[s + 1] += level.fineSlotStart[s];
-    level.fineSlots.resize(stored->slotCount());
+    level.fineOffsets.resize(stored->slotCount());
     std::vector<Index> next(level.fineSlotStart.begin(), level.fineSlotStart.end() - 1);
     for (Index slot = 0; slot < stored->slotCount(); ++slot) {
-      level.fineSlots[next[target[slot]]++] = slot;
+      level.fineOffsets[next[target[slot]]++] = level.pairs.offsetOfSlot(slot);
     }
     level.aggregation = std::move(aggregation);
     natural = std::move(coarseNatural);
@@ -89,27 +89,36 @@ void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> 
 }
 
 void MultigridPreconditioner::galerkin(const Level& fine, Level& coarse) {
-  const BlockSparsityPattern& pattern = coarse.matrix.pattern();
-  const double* fineValues = fine.matrix.values();
-  double* coarseValues = coarse.matrix.values();
-  coarse.matrix.extraBlocks().clear();
+  const BlockSparsityPattern& pattern = *coarse.pattern;
+  const double* fineValues = fine.pairs.values.data();
+  double* coarseValues = coarse.pairs.values.data();
   parallelFor(threads_, pattern.rows, [&](Index begin, Index end) {
     for (Index slot = pattern.rowStart[begin]; slot < pattern.rowStart[end]; ++slot) {
+      // Entries two doubles apart (row_pairs.h).
       double sum[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
       for (Index k = fine.fineSlotStart[slot]; k < fine.fineSlotStart[slot + 1]; ++k) {
-        const double* block = fineValues + 9 * fine.fineSlots[k];
+        const double* block = fineValues + fine.fineOffsets[k];
         for (int entry = 0; entry < 9; ++entry)
-          sum[entry] += block[entry];
+          sum[entry] += block[2 * entry];
       }
+      double* out = coarseValues + coarse.pairs.offsetOfSlot(slot);
       for (int entry = 0; entry < 9; ++entry)
-        coarseValues[9 * slot + entry] = sum[entry];
+        out[2 * entry] = sum[entry];
     }
   });
-  for (const BlockSparseMatrix::ExtraBlock& extra : fine.matrix.extraBlocks()) {
-    coarse.matrix.addExtraBlock(fine.aggregation.aggregateOf[extra.row],
-                                fine.aggregation.aggregateOf[extra.column], extra.value);
+  // Extra blocks that land in the coarse pattern join its blocks; the others stay extra.
+  coarse.extraBlocks.clear();
+  for (const BlockSparseMatrix::ExtraBlock& extra : fine.extraBlocks) {
+    const Index row = fine.aggregation.aggregateOf[extra.row];
+    const Index column = fine.aggregation.aggregateOf[extra.column];
+    const Index slot = pattern.findSlot(row, column);
+    if (slot >= 0) {
+      coarse.pairs.block(slot) += extra.value;
+    } else {
+      coarse.extraBlocks.push_back({row, column, extra.value});
+    }
   }
-  coarse.matrix.mergeExtraBlocks();
+  mergeExtraBlocks(coarse.extraBlocks);
 }
 
 bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const ParticleFilter& filter,
@@ -117,21 +126,13 @@ bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const Part
   threads_ = std::max(1, threads);
   // The finest level: A in colour order, then prefiltered.
   Level& finest = levels_.front();
-  const BlockSparsityPattern& pattern = finest.matrix.pattern();
-  const double* source = matrix.values();
-  double* values = finest.matrix.values();
-  parallelFor(threads_, pattern.rows, [&](Index begin, Index end) {
-    for (Index slot = pattern.rowStart[begin]; slot < pattern.rowStart[end]; ++slot) {
-      std::copy_n(source + 9 * sourceSlot_[slot], 9, values + 9 * slot);
-    }
-  });
-  finest.matrix.extraBlocks().clear();
+  finest.pairs.fill(matrix.values(), sourceSlot_.data(), threads_);
+  finest.extraBlocks.clear();
   for (const BlockSparseMatrix::ExtraBlock& extra : matrix.extraBlocks()) {
-    finest.matrix.extraBlocks().push_back(
-        {positionOf_[extra.row], positionOf_[extra.column], extra.value});
+    finest.extraBlocks.push_back({positionOf_[extra.row], positionOf_[extra.column], extra.value});
   }
-  finest.matrix.mergeExtraBlocks();
-  prefilterInPlace(finest.matrix, filter, &positionOf_);
+  mergeExtraBlocks(finest.extraBlocks);
+  prefilterInPlace(*finest.pattern, finest.pairs, finest.extraBlocks, filter, &positionOf_);
   for (std::size_t l = 1; l < levels_.size(); ++l)
     galerkin(levels_[l - 1], levels_[l]);
 
@@ -143,15 +144,15 @@ bool MultigridPreconditioner::update(const BlockSparseMatrix& matrix, const Part
   if (!denseCoarsest_)
     return invertible;
   // The coarsest level, dense: a few dozen rows, so its Cholesky factor costs microseconds.
-  const BlockSparseMatrix& last = levels_.back().matrix;
-  const BlockSparsityPattern& lastPattern = last.pattern();
+  const Level& last = levels_.back();
+  const BlockSparsityPattern& lastPattern = *last.pattern;
   coarsest_.setZero();
   for (Index i = 0; i < lastPattern.rows; ++i) {
     for (Index slot = lastPattern.rowStart[i]; slot < lastPattern.rowStart[i + 1]; ++slot) {
-      coarsest_.block<3, 3>(3 * i, 3 * lastPattern.columns[slot]) += last.block(slot);
+      coarsest_.block<3, 3>(3 * i, 3 * lastPattern.columns[slot]) += last.pairs.block(slot);
     }
   }
-  for (const BlockSparseMatrix::ExtraBlock& extra : last.extraBlocks()) {
+  for (const BlockSparseMatrix::ExtraBlock& extra : last.extraBlocks) {
     coarsest_.block<3, 3>(3 * extra.row, 3 * extra.column) += extra.value;
   }
   coarsestFactor_.compute(coarsest_);
@@ -266,11 +267,15 @@ void MultigridPreconditioner::applyInOrder(const Vector& in, Vector& out, Vector
     return;
   Level& finest = levels_.front();
   if (levels_.size() == 1 && denseCoarsest_) {
-    finest.matrix.multiplyAndDot(out, *residual, threads_, partials_);
+    multiply(finest, out, *residual, threads_);
     *residual = in - *residual;
   } else {
     residualAfterBackwardSweep(finest, finest.change, *residual, threads_);
   }
+}
+
+void MultigridPreconditioner::multiplyFinest(const Vector& in, Vector& out) const {
+  multiply(levels_.front(), in, out, threads_);
 }
 
 double MultigridPreconditioner::bytesPerApplication() const {
@@ -283,7 +288,7 @@ double MultigridPreconditioner::bytesPerApplication() const {
   double bytes = 0.0;
   double visits = 1.0;  // of level l per application
   for (std::size_t l = 0; l < levels_.size(); ++l) {
-    const BlockSparsityPattern& pattern = levels_[l].matrix.pattern();
+    const BlockSparsityPattern& pattern = *levels_[l].pattern;
     const double matrixBytes = 76.0 * pattern.slotCount() + 4.0 * pattern.rows;
     if (l > 0)
       visits *= l + 1 < levels_.size() ? visitsOf(l) : 1;  // the coarsest: once per visit above

@@ -70,10 +70,9 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
     return result;  // a singular diagonal block or coarse level: not converged
   }
   // The iteration runs in the multigrid's storage order, on its finest matrix S A S + I - S:
-  // one copy of the matrix serves the product and the cycle, and the cycle needs no
-  // renumbering of its input and output. c, z, the masses and S are renumbered once here.
+  // the cycle's input and output need no renumbering. c, z, the masses and S are renumbered
+  // once here.
   const std::vector<Index>& order = multigrid_.order();
-  const BlockSparseMatrix& system = multigrid_.finestMatrix();
   for (Index k = 0; k < n; ++k) {
     particle(rightHandSide_, k) = particle(residual_, order[k]);
     particle(target_, k) = particle(targetVelocityChange, order[k]);
@@ -102,7 +101,7 @@ PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& r
     for (Index k = 0; k < n; ++k)
       particle(solution_, k) = particle(velocityChange, order[k]);
     storedFilter_.apply(solution_);
-    system.multiplyAndDot(solution_, product_, threads_, partials_);
+    multigrid_.multiplyFinest(solution_, product_);
     residual_ = rightHandSide_ - product_;
     storedFilter_.apply(residual_);
     precondition();

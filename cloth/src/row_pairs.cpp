@@ -56,18 +56,27 @@ void RowPairBlocks::build(const BlockSparsityPattern& pattern,
     colourPairStart.push_back(static_cast<Index>(pairs.size()));
   }
   values.assign(18 * static_cast<std::size_t>(pairedSlotCount()), 0.0);
+  positionOfSlot.assign(pattern.slotCount(), -1);
+  for (Index position = 0; position < 2 * pairedSlotCount(); ++position) {
+    if (sourceSlots[position] >= 0)
+      positionOfSlot[sourceSlots[position]] = position;
+  }
 }
 
-void RowPairBlocks::fill(const BlockSparseMatrix& matrix, int threads) {
+void RowPairBlocks::fill(const double* source, const Index* renumbered, int threads) {
   static constexpr double kZeroBlock[9] = {};
-  const double* source = matrix.values();
   double* target = values.data();
   const Index* slots = sourceSlots.data();
+  auto blockOf = [&](Index slot) -> const double* {
+    if (slot < 0)
+      return kZeroBlock;
+    return source + 9 * (renumbered != nullptr ? renumbered[slot] : slot);
+  };
   parallelFor(threads, pairedSlotCount(), [&](Index begin, Index end) {
     for (Index k = begin; k < end; ++k) {
       // Padding copies zeros: no branch per entry, and both rows interleave in one pass.
-      const double* first = slots[2 * k] >= 0 ? source + 9 * slots[2 * k] : kZeroBlock;
-      const double* second = slots[2 * k + 1] >= 0 ? source + 9 * slots[2 * k + 1] : kZeroBlock;
+      const double* first = blockOf(slots[2 * k]);
+      const double* second = blockOf(slots[2 * k + 1]);
       double* out = target + 18 * k;
       for (int entry = 0; entry < 9; ++entry) {
         out[2 * entry] = first[entry];

@@ -99,4 +99,8 @@ class BlockSparseMatrix {
   std::vector<ExtraBlock> extraBlocks_;
 };
 
+// Sums the blocks that share a (row, column) into one and sorts them by row
+// (BlockSparseMatrix::mergeExtraBlocks, for lists kept apart from a matrix).
+void mergeExtraBlocks(std::vector<BlockSparseMatrix::ExtraBlock>& blocks);
+
 }  // namespace largesteps::cloth

@@ -17,6 +17,7 @@
 // x; with the shift, M + M^T - A stays positive definite for the smoother M, and the cycle stays
 // symmetric positive definite whatever the contacts couple.
 
+#include <memory>
 #include <vector>
 
 #include "largesteps/cloth/block_sparse_matrix.h"
@@ -25,21 +26,26 @@
 namespace largesteps::cloth {
 
 struct GaussSeidelLevel {
-  BlockSparseMatrix matrix;        // in colour order
+  std::shared_ptr<const BlockSparsityPattern> pattern;  // in colour order
   std::vector<Index> colourStart;  // rows colourStart[c] .. colourStart[c+1]-1 have colour c
-  RowPairBlocks pairs;             // matrix's blocks two rows at a time, which the kernels read
-  std::vector<double> shift;       // (rows) the diagonal shift of D' = D + shift I
+  RowPairBlocks pairs;             // the pattern's blocks, two rows at a time
+  // Blocks off the pattern, at most one per (row, column), sorted by row (BlockSparseMatrix).
+  std::vector<BlockSparseMatrix::ExtraBlock> extraBlocks;
+  std::vector<double> shift;  // (rows) the diagonal shift of D' = D + shift I
   // (pairs x 18) D'_i^-1 of the rows of each pair, interleaved like the pairs' blocks.
   std::vector<double> inverse;
   Vector extraProduct;  // scratch: E x_old, for a sweep that starts from x != 0
 
-  Index rows() const { return matrix.rows(); }
-  // Sizes the smoother's arrays and pairs the rows for `matrix`'s pattern and colourStart.
+  Index rows() const { return pattern->rows; }
+  // Pairs the rows of `pattern` by colourStart and sizes the smoother's arrays.
   void resize();
-  // Takes the values of `matrix` into the pairs and recomputes shift and inverse; false when
-  // some D'_i is singular.
+  // Recomputes shift and inverse from the pairs' diagonal blocks and the extra blocks; false
+  // when some D'_i is singular.
   bool update(int threads, std::vector<double>& partials);
 };
+
+// out = A x, the pattern's blocks and the extra ones.
+void multiply(const GaussSeidelLevel& level, const Vector& x, Vector& out, int threads);
 
 // x = the forward sweep from x = 0, colour by colour: x_i = D'^-1 (b - L x)_i. The extra blocks
 // see x_old = 0 and drop out. Writes every entry of x; the change of x is x itself.

@@ -95,8 +95,8 @@ class MultigridPreconditioner {
   void applyInOrder(const Vector& in, Vector& out, Vector* residual = nullptr);
   const std::vector<Index>& order() const { return ordered_; }
   const std::vector<Index>& positionOf() const { return positionOf_; }
-  // S A S + I - S in storage order, as the last update left it.
-  const BlockSparseMatrix& finestMatrix() const { return levels_.front().matrix; }
+  // out = (S A S + I - S) in, in storage order, with the matrix the last update left.
+  void multiplyFinest(const Vector& in, Vector& out) const;
 
   int levelCount() const { return static_cast<int>(levels_.size()); }
   Index levelRows(int level) const { return levels_[level].rows(); }
@@ -116,7 +116,9 @@ class MultigridPreconditioner {
     Vector rightHandSide, solution, residual, change, revisitRightHandSide, correction;
     // Transfer to the next coarser level; unused on the coarsest.
     Aggregation aggregation;
-    std::vector<Index> fineSlotStart, fineSlots;  // per coarse slot: the fine slots summed into it
+    // Per coarse slot, the fine blocks summed into it: fineOffsets[fineSlotStart[s] ..
+    // fineSlotStart[s + 1]-1] are where they start in this level's pairs (offsetOfSlot).
+    std::vector<Index> fineSlotStart, fineOffsets;
   };
 
   // How often a visit of level l - 1 visits level l >= 1 (MultigridSettings::revisitRows).

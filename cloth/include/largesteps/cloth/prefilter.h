@@ -8,12 +8,15 @@
 
 #include "largesteps/cloth/block_sparse_matrix.h"
 #include "largesteps/cloth/constraints.h"
+#include "largesteps/cloth/row_pairs.h"
 
 namespace largesteps::cloth {
 
-// In place. `positionOf` maps the filter's particle numbers to the matrix's rows when the
-// matrix is stored in another order (multigrid_preconditioner.h); null when they agree.
-void prefilterInPlace(BlockSparseMatrix& matrix, const ParticleFilter& filter,
-                      const std::vector<Index>* positionOf = nullptr);
+// In place, on the blocks of `pattern` stored in `blocks` and on the extra blocks.
+// `positionOf` maps the filter's particle numbers to the pattern's rows when the matrix is
+// stored in another order (multigrid_preconditioner.h); null when they agree.
+void prefilterInPlace(const BlockSparsityPattern& pattern, RowPairBlocks& blocks,
+                      std::vector<BlockSparseMatrix::ExtraBlock>& extraBlocks,
+                      const ParticleFilter& filter, const std::vector<Index>* positionOf = nullptr);
 
 }  // namespace largesteps::cloth

@@ -1,6 +1,8 @@
 #pragma once
-// The blocks of a matrix stored in colour order (multigrid_preconditioner.h), two rows at a time,
-// for the smoother's kernels (gauss_seidel.h).
+// The blocks of a matrix stored in colour order (multigrid_preconditioner.h), two rows at a time:
+// the only copy of a multigrid level's values, which the smoother's kernels (gauss_seidel.h)
+// read and the level's update writes (the prefilter, the Galerkin product). Keeping no second
+// copy in the pattern's own order spares each update a pass over the finest level's blocks.
 //
 // Rows of one colour share no block, so a Gauss-Seidel sweep may relax two of them together.
 // Stored with their blocks interleaved entry by entry (entry e of the k-th block of the first
@@ -32,20 +34,38 @@ struct RowPairBlocks {
     // Paired slots: [begin, diagonal) left of the diagonal, diagonal, (diagonal, end) right.
     Index begin = 0, diagonal = 0, end = 0;
   };
+  // A block in place: row-major, entries two doubles apart.
+  using BlockMap = Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>, Eigen::Unaligned,
+                              Eigen::Stride<6, 2>>;
+  using ConstBlockMap = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>,
+                                   Eigen::Unaligned, Eigen::Stride<6, 2>>;
 
   std::vector<Pair> pairs;             // in storage order
   std::vector<Index> colourPairStart;  // pairs colourPairStart[c] .. [c+1]-1 hold colour c
   // (paired slots x 2) where the x of each row's block starts: 3 x its column.
   std::vector<Index> offsets;
-  std::vector<Index> sourceSlots;  // (paired slots x 2) the matrix slot, -1 for padding
-  std::vector<double> values;      // (paired slots x 18) entry e of row l at 18 k + 2 e + l
+  std::vector<Index> sourceSlots;     // (paired slots x 2) the pattern's slot, -1 for padding
+  std::vector<Index> positionOfSlot;  // (pattern slots) 2 k + l for the block of row l in k
+  std::vector<double> values;         // (paired slots x 18) entry e of row l at 18 k + 2 e + l
 
   Index pairedSlotCount() const { return static_cast<Index>(offsets.size() / 2); }
   // The pairs and their padding for this pattern, stored in colour order (colourStart as in
   // colour_order.h). Padding values are zero and stay so.
   void build(const BlockSparsityPattern& pattern, const std::vector<Index>& colourStart);
-  // Copies the values of `matrix` (of the pattern built for) into the pairs.
-  void fill(const BlockSparseMatrix& matrix, int threads);
+  // Where the block of the pattern's slot `slot` starts in `values`; its entries follow two
+  // doubles apart.
+  Index offsetOfSlot(Index slot) const {
+    const Index position = positionOfSlot[slot];
+    return 18 * (position / 2) + position % 2;
+  }
+  // The block of the pattern's slot `slot`.
+  BlockMap block(Index slot) { return BlockMap(values.data() + offsetOfSlot(slot)); }
+  ConstBlockMap block(Index slot) const {
+    return ConstBlockMap(values.data() + offsetOfSlot(slot));
+  }
+  // Takes every block from `source` (9 row-major doubles per slot): the block of the pattern's
+  // slot s from source slot renumbered[s], or s itself when `renumbered` is null.
+  void fill(const double* source, const Index* renumbered, int threads);
 };
 
 }  // namespace largesteps::cloth
