@@ -85,7 +85,6 @@ void MultigridPreconditioner::build(std::shared_ptr<const BlockSparsityPattern> 
   denseCoarsest_ = levels_.back().rows() <= kDenseCoarsestRows;
   const Index coarsestSize = denseCoarsest_ ? 3 * levels_.back().rows() : 0;
   coarsest_.setZero(coarsestSize, coarsestSize);
-  coarsestSolution_.setZero(coarsestSize);
 }
 
 void MultigridPreconditioner::galerkin(const Level& fine, Level& coarse) {
@@ -195,8 +194,8 @@ void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, 
   Level& level = levels_[l];
   if (l + 1 == levels_.size()) {
     if (denseCoarsest_) {
-      coarsestSolution_ = coarsestFactor_.solve(rightHandSide);
-      solution = coarsestSolution_;
+      solution = rightHandSide;
+      coarsestFactor_.solveInPlace(solution);
     } else {
       // A symmetric pair of sweeps keeps the cycle symmetric positive definite.
       forwardSweepFromZero(level, rightHandSide, solution, threads_);
@@ -227,12 +226,17 @@ void MultigridPreconditioner::cycle(std::size_t l, const Vector& rightHandSide, 
     }
   }
   const double scale = std::clamp(settings_.coarseCorrectionScale, 0.0, 1.9);
-  const Vector& correction = coarse.solution;
+  const double* correction = coarse.solution.data();
+  const Index* aggregateOf = level.aggregation.aggregateOf.data();
+  double* x = solution.data();
   parallelFor(
       threads_, level.rows(),
       [&](Index begin, Index end) {
         for (Index i = begin; i < end; ++i) {
-          particle(solution, i) += scale * particle(correction, level.aggregation.aggregateOf[i]);
+          const double* e = correction + 3 * aggregateOf[i];
+          x[3 * i] += scale * e[0];
+          x[3 * i + 1] += scale * e[1];
+          x[3 * i + 2] += scale * e[2];
         }
       },
       kVectorParallelThreshold / 3);

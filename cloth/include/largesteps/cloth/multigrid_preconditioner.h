@@ -141,7 +141,6 @@ class MultigridPreconditioner {
   bool denseCoarsest_ = true;
   Eigen::MatrixXd coarsest_;
   Eigen::LLT<Eigen::MatrixXd> coarsestFactor_;
-  Eigen::VectorXd coarsestSolution_;
 };
 
 }  // namespace largesteps::cloth
