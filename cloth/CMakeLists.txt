@@ -15,6 +15,7 @@ add_library(largesteps_cloth
   src/contact_stage.cpp
   src/continuous_collision.cpp
   src/filtered_pcg.cpp
+  src/gauss_seidel.cpp
   src/force_model.cpp
   src/frame_budget.cpp
   src/implicit_euler.cpp
@@ -25,6 +26,7 @@ add_library(largesteps_cloth
   src/prefiltered_pcg.cpp
   src/proximity.cpp
   src/reference_solver.cpp
+  src/row_pairs.cpp
   src/self_contact.cpp
   src/shear_energy.cpp
   src/solver_settings.cpp

@@ -231,6 +231,17 @@ TEST_CASE("the multigrid cycle is a symmetric positive definite linear operator"
     const SceneSystem system = hangingSheetSystem(16, 5);
     checkSymmetricPositiveDefinite(system.matrix, system.filter, 24);
   }
+  SECTION("a 24x24 hanging sheet after 5 frames: a W-cycle above a V-cycle") {
+    // Levels of 576, 144, 36 and 9 rows: the 144-row level is visited twice, the 36-row one
+    // (fewer than revisitRows) once per visit, so both kinds of visit meet in one cycle.
+    const SceneSystem system = hangingSheetSystem(24, 5);
+    MultigridPreconditioner levels;
+    levels.build(system.matrix.sharedPattern(), MultigridSettings{});
+    REQUIRE(levels.levelCount() == 4);
+    REQUIRE(levels.levelRows(1) >= MultigridSettings{}.revisitRows);
+    REQUIRE(levels.levelRows(2) < MultigridSettings{}.revisitRows);
+    checkSymmetricPositiveDefinite(system.matrix, system.filter, 29);
+  }
   SECTION("a 16x16 hanging sheet after 5 frames, V-cycle") {
     // For contrast with the W-cycle above: with coarseVisits = 1 no coarse level is revisited,
     // so a fault in the revisit shows above and not here.
@@ -316,4 +327,33 @@ TEST_CASE("the multigrid cycle gives the same bits on one thread and on two", "[
   const Eigen::Index differing = (outSingle.array() != outDual.array()).count();
   CAPTURE(differing);
   CHECK(differing == 0);
+}
+
+TEST_CASE("the cycle's residual from its last sweep equals the direct residual", "[multigrid]") {
+  // applyInOrder's residual, in - M cycle(in), is what the PCG takes M s from instead of a
+  // product (prefiltered_pcg.cpp): from half a product with the last backward sweep's change,
+  // or by a product when the finest level is solved directly.
+  std::mt19937 generator(28);
+  auto check = [&](const SceneSystem& system, const MultigridSettings& settings,
+                   int expectedLevels) {
+    MultigridPreconditioner multigrid;
+    multigrid.build(system.matrix.sharedPattern(), settings);
+    REQUIRE(multigrid.levelCount() == expectedLevels);
+    REQUIRE(multigrid.update(system.matrix, system.filter, 1));
+    const Vector in = uniformVector(generator, 3 * system.matrix.rows(), -1.0, 1.0);
+    Vector out(in.size()), residual(in.size()), product(in.size());
+    multigrid.applyInOrder(in, out, &residual);
+    multigrid.multiplyFinest(out, product);
+    const Vector direct = in - product;
+    CAPTURE(multigrid.levelCount(), settings.coarsestRows, direct.norm() / in.norm());
+    CHECK((residual - direct).norm() < 1e-12 * (in.norm() + product.norm()));
+  };
+  SceneSystem sheet = hangingSheetSystem(16, 5);
+  addContactSprings(sheet.matrix, 1000.0, {{0, 200}, {15, 215}}, 30, generator);
+  check(sheet, MultigridSettings{}, 3);
+  MultigridSettings oneLevel;
+  oneLevel.maxLevels = 1;
+  check(sheet, oneLevel, 1);  // 256 rows: factored densely, the residual by a product
+  // 1024 rows: too many to factor, the only level relaxed by a pair of sweeps.
+  check(hangingSheetSystem(32, 2), oneLevel, 1);
 }
