@@ -8,6 +8,7 @@ add_executable(largesteps
   contact_bench.cpp
   frame_rendering.cpp
   frame_time_chart.cpp
+  kernel_bench.cpp
   profile_command.cpp
   progress_line.cpp
   scene_loading.cpp

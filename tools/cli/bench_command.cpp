@@ -16,6 +16,7 @@
 #include "bench_measures.h"
 #include "commands.h"
 #include "contact_bench.h"
+#include "kernel_bench.h"
 #include "largesteps/cloth/parallel.h"
 #include "largesteps/engine/run_statistics.h"
 #include "scene_options.h"
@@ -66,6 +67,7 @@ struct BenchOptions {
   int contactFrames = 60;
   bool contactOnly = false;
   bool contact = true;
+  bool kernels = false;  // the element kernels alone (kernel_bench.h)
 };
 
 BenchRun benchOne(const BenchOptions& bench, int resolution, const Solver& solver) {
@@ -152,6 +154,8 @@ BenchOptions parseBenchOptions(const std::vector<std::string>& list) {
       bench.contactOnly = true;
     } else if (flag == "--no-contact") {
       bench.contact = false;
+    } else if (flag == "--kernels") {
+      bench.kernels = true;
     } else if (flag == "--eigen") {
       bench.eigen = true;
     } else if (flag == "--preconditioner" || flag == "--stopping" || flag == "--paper-solver") {
@@ -172,6 +176,10 @@ BenchOptions parseBenchOptions(const std::vector<std::string>& list) {
 
 int benchCommand(const std::vector<std::string>& list) {
   const BenchOptions bench = parseBenchOptions(list);
+  if (bench.kernels) {
+    runKernelBench();
+    return 0;
+  }
   {
     // Find out now, not after minutes of benchmarking, that the JSON cannot be written.
     const std::filesystem::path parent = std::filesystem::path(bench.jsonPath).parent_path();
