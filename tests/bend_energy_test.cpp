@@ -127,3 +127,53 @@ TEST_CASE("bend stiffness is Gauss-Newton: exact at the rest angle, not when fol
     CHECK(smallestEigenvalueRatio(gaussNewton(folded)) >= -1e-9);
   }
 }
+
+TEST_CASE("bend kernel contributions equal the reference bend response", "[energy][bend][kernel]") {
+  std::mt19937 generator(25);
+  const double restAngle = 0.4;
+  std::vector<BendConstants> stencils;
+  Vector positions(12 * 9), velocities(12 * 9), correction(12 * 9);
+  for (Index e = 0; e < 9; ++e) {
+    BendConstants stencil{};
+    stencil.particles = {4 * e, 4 * e + 1, 4 * e + 2, 4 * e + 3};
+    stencil.energyScale = uniform(generator, 0.5, 3.0);
+    stencil.restAngle = restAngle;
+    stencils.push_back(stencil);
+    Vector12 corners = randomStencil(generator).positions;
+    if (e == 8) corners.segment<3>(6) = corners.segment<3>(0);  // wing A collapsed onto x0
+    positions.segment<12>(12 * e) = corners;
+    velocities.segment<12>(12 * e) = uniformVector(generator, 12, -1.0, 1.0);
+    correction.segment<12>(12 * e) = uniformVector(generator, 12, -0.05, 0.05);
+  }
+  const SystemCoefficients coefficients{1.0, 0.03, 0.002, 0.04, 0.05};
+  std::vector<BendContribution> contributions(stencils.size());
+  evaluateBendElements(kBend, stencils, 0, static_cast<Index>(stencils.size()), positions,
+                       velocities, correction, coefficients, contributions);
+  for (Index e = 0; e < 9; ++e) {
+    INFO("stencil " << e);
+    const BendResponse reference =
+        kBend.evaluate(positions.segment<12>(12 * e), velocities.segment<12>(12 * e),
+                       stencils[e].energyScale, restAngle);
+    const BendContribution& contribution = contributions[e];
+    Vector12 gradient;
+    for (int corner = 0; corner < 4; ++corner)
+      gradient.segment<3>(3 * corner) = contribution.angleGradient[corner];
+    const double expectedRightHandSide =
+        coefficients.forceScale * reference.forceMagnitude +
+        coefficients.correctionScale * reference.stiffnessScale *
+            reference.angleGradient.dot(correction.segment<12>(12 * e));
+    const double expectedMatrixScale = coefficients.dampingScale * reference.dampingScale +
+                                       coefficients.stiffnessScale * reference.stiffnessScale;
+    CHECK(gradient == reference.angleGradient);
+    CHECK(contribution.rightHandSide == Approx(expectedRightHandSide).epsilon(1e-13).margin(0.0));
+    CHECK(contribution.matrixScale == Approx(expectedMatrixScale).epsilon(1e-14).margin(0.0));
+    if (e == 8) {
+      // A collapsed wing carries no bending.
+      CHECK(gradient.isZero(0.0));
+      CHECK(contribution.rightHandSide == 0.0);
+      CHECK(contribution.matrixScale == 0.0);
+    } else {
+      CHECK(contribution.matrixScale > 0.0);
+    }
+  }
+}

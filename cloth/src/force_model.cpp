@@ -17,9 +17,7 @@ ForceModel ForceModel::fromMaterial(const ClothMaterial& material) {
 void ElementBuffers::resize(const ClothAsset& asset) {
   triangleRightHandSide.resize(asset.triangles().size());
   triangleMatrix.resize(asset.triangles().size());
-  bendGradient.resize(asset.bends().size());
-  bendRightHandSide.resize(asset.bends().size());
-  bendMatrix.resize(asset.bends().size());
+  bends.resize(asset.bends().size());
 }
 
 std::pair<Vector3, Vector3> deformationGradient(const TriangleConstants& triangle,
@@ -49,6 +47,70 @@ Vector12 gatherStencil(const BendConstants& bend, const Vector& vector) {
     stacked.segment<3>(3 * corner) = particle(vector, bend.particles[corner]);
   }
   return stacked;
+}
+
+// The block updates read everything before they write, so that the compiler needs no check of
+// whether the target overlaps the operands, and vectorises them. Blocks are 9 row-major doubles.
+
+// target += block.
+void addBlock(double* target, const double* block) {
+  double sum[9];
+  for (int k = 0; k < 9; ++k) sum[k] = target[k] + block[k];
+  for (int k = 0; k < 9; ++k) target[k] = sum[k];
+}
+
+// target += block^T.
+void addTransposedBlock(double* target, const double* block) {
+  double sum[9];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) sum[3 * i + j] = target[3 * i + j] + block[3 * j + i];
+  }
+  for (int k = 0; k < 9; ++k) target[k] = sum[k];
+}
+
+// The rows one thread of assembleSystem writes.
+struct RowRange {
+  Index first, end;
+  bool owns(Index row) const { return row >= first && row < end; }
+};
+
+// One bending stencil's contribution: b_e = -rightHandSide g, A_e = matrixScale g g^T.
+void addBend(const BendConstants& bend, const BendContribution& contribution, const RowRange& rows,
+             double* values, Vector& rightHandSide) {
+  const auto& corners = bend.particles;
+  const bool own[4] = {rows.owns(corners[0]), rows.owns(corners[1]), rows.owns(corners[2]),
+                       rows.owns(corners[3])};
+  if (!own[0] && !own[1] && !own[2] && !own[3]) return;
+  const auto& gradient = contribution.angleGradient;
+  for (int a = 0; a < 4; ++a) {
+    if (own[a]) particle(rightHandSide, corners[a]) -= contribution.rightHandSide * gradient[a];
+  }
+  if (values == nullptr) return;
+  // Block (a, b) = (scale g_a) g_b^T, computed once for a < b and added as block (b, a)
+  // transposed; the diagonal blocks mirror their upper triangle.
+  const double scale = contribution.matrixScale;
+  const Vector3 scaled[4] = {scale * gradient[0], scale * gradient[1], scale * gradient[2],
+                             scale * gradient[3]};
+  const auto diagonal = [&](int a) {
+    if (!own[a]) return;
+    const double* s = scaled[a].data();
+    const double* g = gradient[a].data();
+    const double upper01 = s[0] * g[1], upper02 = s[0] * g[2], upper12 = s[1] * g[2];
+    const double block[9] = {s[0] * g[0], upper01, upper02, upper01,    s[1] * g[1],
+                             upper12,     upper02, upper12, s[2] * g[2]};
+    addBlock(values + 9 * bend.slots[a * 4 + a], block);
+  };
+  const auto pair = [&](int a, int b) {
+    if (!own[a] && !own[b]) return;
+    const double* s = scaled[a].data();
+    const double* g = gradient[b].data();
+    const double block[9] = {s[0] * g[0], s[0] * g[1], s[0] * g[2], s[1] * g[0], s[1] * g[1],
+                             s[1] * g[2], s[2] * g[0], s[2] * g[1], s[2] * g[2]};
+    if (own[a]) addBlock(values + 9 * bend.slots[a * 4 + b], block);
+    if (own[b]) addTransposedBlock(values + 9 * bend.slots[b * 4 + a], block);
+  };
+  diagonal(0), diagonal(1), diagonal(2), diagonal(3);
+  pair(0, 1), pair(0, 2), pair(0, 3), pair(1, 2), pair(1, 3), pair(2, 3);
 }
 
 }  // namespace
@@ -87,22 +149,8 @@ void evaluateElements(const ClothAsset& asset, const ForceModel& model, const Ve
 
   const auto& bends = asset.bends();
   parallelFor(threads, static_cast<Index>(bends.size()), [&](Index begin, Index end) {
-    for (Index e = begin; e < end; ++e) {
-      const BendConstants& bend = bends[e];
-      const BendResponse response =
-          model.bend.evaluate(gatherStencil(bend, positions), gatherStencil(bend, velocities),
-                              bend.energyScale, bend.restAngle);
-      // force = -forceMagnitude g, so b_e = -(forceScale forceMagnitude + correction) g.
-      double rightHandSide = coefficients.forceScale * response.forceMagnitude;
-      if (correct) {
-        rightHandSide += coefficients.correctionScale * response.stiffnessScale *
-                         response.angleGradient.dot(gatherStencil(bend, correction));
-      }
-      buffers.bendGradient[e] = response.angleGradient;
-      buffers.bendRightHandSide[e] = rightHandSide;
-      buffers.bendMatrix[e] = coefficients.dampingScale * response.dampingScale +
-                              coefficients.stiffnessScale * response.stiffnessScale;
-    }
+    evaluateBendElements(model.bend, bends, begin, end, positions, velocities, correction,
+                         coefficients, buffers.bends);
   });
 }
 
@@ -122,7 +170,8 @@ void assembleSystem(const ClothAsset& asset, const ElementBuffers& buffers,
 
   // Each thread owns a range of rows (particles) and adds, in ascending element order, the
   // contributions of every element to its own rows only: no two threads write the same block or
-  // entry of b, and every sum is taken in element order, the same for any thread count.
+  // entry of b, and every sum is taken in element order, the same for any thread count. A
+  // stencil's block (b, a) is added as the transpose of its block (a, b).
   const auto& triangles = asset.triangles();
   const auto& bends = asset.bends();
   parallelRanges(threads, n, [&](Index firstRow, Index endRow) {
@@ -152,24 +201,10 @@ void assembleSystem(const ClothAsset& asset, const ElementBuffers& buffers,
         }
       }
     }
+    const RowRange rows{firstRow, endRow};
+    double* values = matrix != nullptr ? matrix->values() : nullptr;
     for (std::size_t e = 0; e < bends.size(); ++e) {
-      const BendConstants& bend = bends[e];
-      if (!owned(bend.particles[0]) && !owned(bend.particles[1]) && !owned(bend.particles[2]) &&
-          !owned(bend.particles[3])) {
-        continue;
-      }
-      const Vector12& gradient = buffers.bendGradient[e];
-      const double scale = buffers.bendMatrix[e];
-      for (int a = 0; a < 4; ++a) {
-        if (!owned(bend.particles[a])) continue;
-        particle(rightHandSide, bend.particles[a]) -=
-            buffers.bendRightHandSide[e] * gradient.segment<3>(3 * a);
-        if (matrix == nullptr) continue;
-        for (int b = 0; b < 4; ++b) {
-          matrix->block(bend.slots[a * 4 + b]) +=
-              scale * gradient.segment<3>(3 * a) * gradient.segment<3>(3 * b).transpose();
-        }
-      }
+      addBend(bends[e], buffers.bends[e], rows, values, rightHandSide);
     }
   });
 }

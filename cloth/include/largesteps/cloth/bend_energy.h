@@ -15,6 +15,11 @@
 // and its absence keeps the stencil positive semidefinite at every angle. Damping: the paper's
 // d = -k_d s g thetaDot, with dd/dv = -k_d s g g^T; its dd/dx term is dropped for the same reason.
 
+#include <array>
+#include <vector>
+
+#include "largesteps/cloth/cloth_asset.h"
+#include "largesteps/cloth/system_coefficients.h"
 #include "largesteps/cloth/types.h"
 
 namespace largesteps::cloth {
@@ -40,5 +45,22 @@ struct BendEnergy {
 
 // The signed dihedral angle of a stencil (rad), for tests and diagnostics.
 double bendAngle(const Vector12& positions);
+
+// What one stencil adds to A and b (system_coefficients.h): A_e = matrixScale g g^T and
+// b_e = -rightHandSide g, g = dtheta/dx (all zero for a stencil with a collapsed wing).
+struct BendContribution {
+  std::array<Vector3, 4> angleGradient;  // dtheta/dx_k, 1/m, corners x0..x3
+  // forceScale s (k (theta - theta0) + kd thetaDot) + correctionScale s k g . w
+  double rightHandSide = 0.0;
+  double matrixScale = 0.0;  // dampingScale s kd + stiffnessScale s k
+};
+
+// The contributions of stencils begin .. end-1, written to contributions[begin .. end-1], with
+// the same geometry as BendEnergy::evaluate. `correction` (3n) may be empty when
+// correctionScale is zero.
+void evaluateBendElements(const BendEnergy& bend, const std::vector<BendConstants>& stencils,
+                          Index begin, Index end, const Vector& positions, const Vector& velocities,
+                          const Vector& correction, const SystemCoefficients& coefficients,
+                          std::vector<BendContribution>& contributions);
 
 }  // namespace largesteps::cloth

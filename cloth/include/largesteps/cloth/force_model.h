@@ -5,16 +5,13 @@
 // write conflicts:
 //   evaluateElements: per triangle and per bending stencil, the element's contribution in a
 //     compact form (a 6-vector and 6x6 matrix against F per triangle, a gradient and two scalars
-//     per stencil), written to that element's own slot of ElementBuffers;
+//     per stencil, bend_energy.h), written to that element's own slot of ElementBuffers;
 //   assembleSystem: sums the contributions into the block matrix A and the right-hand side b,
 //     each thread into its own rows and in element order, so the sums come out the same on any
 //     number of threads.
 //
-// With D = -df/dv and K = -df/dx (projected, see stretch_energy.h and shear_energy.h):
-//   A = massScale M + dampingScale D + stiffnessScale K
-//   b = forceScale (f_internal + f_external) - correctionScale K w
-// Linearised backward Euler (the paper's equation 15 with the y term of equation 18) uses
-// (1, h, h^2, h, h) with w = h v0 + y:  A = M + h D + h^2 K,  b = h (f0 - K (h v0 + y)).
+// With D = -df/dv and K = -df/dx (projected, see stretch_energy.h and shear_energy.h), A and b
+// are those of system_coefficients.h.
 
 #include <utility>
 #include <vector>
@@ -26,6 +23,7 @@
 #include "largesteps/cloth/membrane_response.h"
 #include "largesteps/cloth/shear_energy.h"
 #include "largesteps/cloth/stretch_energy.h"
+#include "largesteps/cloth/system_coefficients.h"
 
 namespace largesteps::cloth {
 
@@ -38,26 +36,11 @@ struct ForceModel {
   static ForceModel fromMaterial(const ClothMaterial& material);
 };
 
-struct SystemCoefficients {
-  double massScale = 0.0;
-  double dampingScale = 0.0;
-  double stiffnessScale = 0.0;
-  double forceScale = 1.0;
-  double correctionScale = 0.0;
-
-  static SystemCoefficients backwardEuler(double stepSize) {
-    return {1.0, stepSize, stepSize * stepSize, stepSize, stepSize};
-  }
-  static SystemCoefficients forcesOnly() { return {0.0, 0.0, 0.0, 1.0, 0.0}; }
-};
-
 // Per-element contributions, sized once per asset.
 struct ElementBuffers {
   std::vector<Vector6> triangleRightHandSide;  // scattered into b through -dwu/dx, -dwv/dx
   std::vector<Matrix6> triangleMatrix;         // dampingScale D_F + stiffnessScale K_F
-  std::vector<Vector12> bendGradient;          // dtheta/dx
-  std::vector<double> bendRightHandSide;       // b_e = -bendRightHandSide g
-  std::vector<double> bendMatrix;              // A_e = bendMatrix g g^T
+  std::vector<BendContribution> bends;         // bend_energy.h
 
   void resize(const ClothAsset& asset);
 };
@@ -70,7 +53,7 @@ std::pair<Vector3, Vector3> deformationGradient(const TriangleConstants& triangl
 TriangleDeformation triangleDeformation(const TriangleConstants& triangle, const Vector& positions,
                                         const Vector& velocities);
 
-// `correction` is w (see above); pass an empty vector when correctionScale is zero.
+// `correction` is w (system_coefficients.h); pass an empty vector when correctionScale is zero.
 void evaluateElements(const ClothAsset& asset, const ForceModel& model, const Vector& positions,
                       const Vector& velocities, const Vector& correction,
                       const SystemCoefficients& coefficients, ElementBuffers& buffers,
