@@ -18,6 +18,7 @@ add_library(largesteps_cloth
   src/force_model.cpp
   src/implicit_euler.cpp
   src/integrator.cpp
+  src/membrane_element.cpp
   src/multigrid_preconditioner.cpp
   src/parallel.cpp
   src/prefilter.cpp

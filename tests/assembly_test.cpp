@@ -259,6 +259,71 @@ TEST_CASE("A = M + h D + h^2 K and b = h (f0 - K (h v0 + y))", "[assembly]") {
   CHECK(relativeDifference(h * (internal + externalForce), expectedRightHandSide) > 1e-3);
 }
 
+TEST_CASE("assembly equals the dense sum of the reference element terms", "[assembly][kernel]") {
+  // The solver's kernels (membrane_element.h, evaluateBendElements) and the scatter with corner
+  // 0's blocks derived from the others, against A and b built densely from StretchEnergy,
+  // ShearEnergy and BendEnergy::evaluate, element by element.
+  for (const HessianMode mode : {HessianMode::Exact, HessianMode::PositiveSemidefinite}) {
+    INFO((mode == HessianMode::Exact ? "exact" : "projected"));
+    std::mt19937 generator(12);
+    ClothMaterial material;
+    material.bendStiffness = 0.05;  // large enough to weigh in the comparison
+    const Sheet sheet = makeSheet(unitSheet(5), material, mode);
+    const ClothAsset& asset = *sheet.asset;
+    const Vector positions =
+        0.85 * restPositions(sheet) + uniformVector(generator, sheet.size(), -0.04, 0.04);
+    const Vector velocities = uniformVector(generator, sheet.size(), -0.5, 0.5);
+    const Vector correction = uniformVector(generator, sheet.size(), -0.02, 0.02);
+    const Vector externalForce = uniformVector(generator, sheet.size(), -0.1, 0.1);
+    const double h = 1.0 / 30.0;
+    const SystemCoefficients coefficients = SystemCoefficients::backwardEuler(h);
+    const System system =
+        assemble(sheet, positions, velocities, correction, coefficients, externalForce);
+
+    const Eigen::Index size = sheet.size();
+    Eigen::MatrixXd stiffness = Eigen::MatrixXd::Zero(size, size);
+    Eigen::MatrixXd damping = Eigen::MatrixXd::Zero(size, size);
+    Vector force = externalForce;
+    for (const TriangleConstants& triangle : asset.triangles()) {
+      Eigen::Matrix<double, 6, 9> map = Eigen::Matrix<double, 6, 9>::Zero();
+      Eigen::Matrix<double, 9, Eigen::Dynamic> scatter = Eigen::MatrixXd::Zero(9, size);
+      for (int k = 0; k < 3; ++k) {
+        map.block<3, 3>(0, 3 * k) = triangle.dwu[k] * Matrix3::Identity();
+        map.block<3, 3>(3, 3 * k) = triangle.dwv[k] * Matrix3::Identity();
+        scatter.block<3, 3>(3 * k, 3 * triangle.particles[k]) = Matrix3::Identity();
+      }
+      const TriangleDeformation deformation = triangleDeformation(triangle, positions, velocities);
+      MembraneResponse response = sheet.model.stretch.evaluate(deformation, triangle.restArea, mode);
+      response += sheet.model.shear.evaluate(deformation, triangle.restArea, mode);
+      stiffness += scatter.transpose() * (map.transpose() * response.stiffness * map) * scatter;
+      damping += scatter.transpose() * (map.transpose() * response.damping * map) * scatter;
+      force -= scatter.transpose() *
+               (map.transpose() * (response.elasticStress + response.dampingStress));
+    }
+    for (const BendConstants& bend : asset.bends()) {
+      Eigen::Matrix<double, 12, Eigen::Dynamic> scatter = Eigen::MatrixXd::Zero(12, size);
+      for (int k = 0; k < 4; ++k) {
+        scatter.block<3, 3>(3 * k, 3 * bend.particles[k]) = Matrix3::Identity();
+      }
+      const BendResponse response = sheet.model.bend.evaluate(
+          scatter * positions, scatter * velocities, bend.energyScale, bend.restAngle);
+      const Matrix12 outer = response.angleGradient * response.angleGradient.transpose();
+      stiffness += scatter.transpose() * (response.stiffnessScale * outer) * scatter;
+      damping += scatter.transpose() * (response.dampingScale * outer) * scatter;
+      force += scatter.transpose() * response.force;
+    }
+    Eigen::MatrixXd expectedMatrix = h * damping + h * h * stiffness;
+    for (Index i = 0; i < asset.particleCount(); ++i) {
+      expectedMatrix.block<3, 3>(3 * i, 3 * i) += sheet.masses[i] * Matrix3::Identity();
+    }
+    const Vector expectedRightHandSide = h * (force - stiffness * correction);
+    CHECK(relativeDifference(system.matrix, expectedMatrix) < 1e-12);
+    CHECK(relativeDifference(system.rightHandSide, expectedRightHandSide) < 1e-12);
+    // Block (b, a) is added as the transpose of block (a, b): symmetric to the last bit.
+    CHECK(system.matrix == system.matrix.transpose());
+  }
+}
+
 TEST_CASE("non-grid meshes: masses, bending stencils and forces", "[assembly][mesh]") {
   std::mt19937 generator(7);
   ClothMaterial material = undampedMaterial();

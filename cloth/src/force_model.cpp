@@ -15,8 +15,7 @@ ForceModel ForceModel::fromMaterial(const ClothMaterial& material) {
 }
 
 void ElementBuffers::resize(const ClothAsset& asset) {
-  triangleRightHandSide.resize(asset.triangles().size());
-  triangleMatrix.resize(asset.triangles().size());
+  triangles.resize(asset.triangles().size());
   bends.resize(asset.bends().size());
 }
 
@@ -59,6 +58,25 @@ void addBlock(double* target, const double* block) {
   for (int k = 0; k < 9; ++k) target[k] = sum[k];
 }
 
+// target -= first + second: a block of corner 0 from two of corners 1 and 2 (cornerZeroBlocks,
+// membrane_element.h).
+void subtractSum(double* target, const double* first, const double* second) {
+  double sum[9];
+  for (int k = 0; k < 9; ++k) sum[k] = target[k] - (first[k] + second[k]);
+  for (int k = 0; k < 9; ++k) target[k] = sum[k];
+}
+
+// target += (b11 + b22) + (b12 + b21): block (0, 0) of a triangle.
+void addCornerZero(double* target, const TriangleContribution& contribution) {
+  const double* b11 = contribution.block11.data();
+  const double* b12 = contribution.block12.data();
+  const double* b21 = contribution.block21.data();
+  const double* b22 = contribution.block22.data();
+  double sum[9];
+  for (int k = 0; k < 9; ++k) sum[k] = target[k] + ((b11[k] + b22[k]) + (b12[k] + b21[k]));
+  for (int k = 0; k < 9; ++k) target[k] = sum[k];
+}
+
 // target += block^T.
 void addTransposedBlock(double* target, const double* block) {
   double sum[9];
@@ -73,6 +91,44 @@ struct RowRange {
   Index first, end;
   bool owns(Index row) const { return row >= first && row < end; }
 };
+
+// One triangle's contribution to the owned rows of b and, when `values` is not null, of A.
+void addTriangle(const TriangleConstants& triangle, const TriangleContribution& contribution,
+                 const RowRange& rows, double* values, Vector& rightHandSide) {
+  const auto& corners = triangle.particles;
+  const bool own0 = rows.owns(corners[0]), own1 = rows.owns(corners[1]),
+             own2 = rows.owns(corners[2]);
+  if (!own0 && !own1 && !own2) return;
+  // A triangle's corner forces sum to zero (membrane_element.h).
+  if (own0) {
+    particle(rightHandSide, corners[0]) -=
+        contribution.rightHandSide[0] + contribution.rightHandSide[1];
+  }
+  if (own1) particle(rightHandSide, corners[1]) += contribution.rightHandSide[0];
+  if (own2) particle(rightHandSide, corners[2]) += contribution.rightHandSide[1];
+  if (values == nullptr) return;
+  // Corner 0's blocks by the zero sums, as cornerZeroBlocks (membrane_element.h) has them.
+  const double* b11 = contribution.block11.data();
+  const double* b12 = contribution.block12.data();
+  const double* b21 = contribution.block21.data();
+  const double* b22 = contribution.block22.data();
+  const auto& slots = triangle.slots;
+  if (own0) {
+    addCornerZero(values + 9 * slots[0], contribution);
+    subtractSum(values + 9 * slots[1], b11, b21);
+    subtractSum(values + 9 * slots[2], b12, b22);
+  }
+  if (own1) {
+    subtractSum(values + 9 * slots[3], b11, b12);
+    addBlock(values + 9 * slots[4], b11);
+    addBlock(values + 9 * slots[5], b12);
+  }
+  if (own2) {
+    subtractSum(values + 9 * slots[6], b21, b22);
+    addBlock(values + 9 * slots[7], b21);
+    addBlock(values + 9 * slots[8], b22);
+  }
+}
 
 // One bending stencil's contribution: b_e = -rightHandSide g, A_e = matrixScale g g^T.
 void addBend(const BendConstants& bend, const BendContribution& contribution, const RowRange& rows,
@@ -119,34 +175,12 @@ void evaluateElements(const ClothAsset& asset, const ForceModel& model, const Ve
                       const Vector& velocities, const Vector& correction,
                       const SystemCoefficients& coefficients, ElementBuffers& buffers,
                       int threads) {
-  const auto& triangles = asset.triangles();
-  const bool correct = coefficients.correctionScale != 0.0;
   // Each element writes only its own buffer entries, so any split over threads is exact.
+  const auto& triangles = asset.triangles();
   parallelFor(threads, static_cast<Index>(triangles.size()), [&](Index begin, Index end) {
-    for (Index t = begin; t < end; ++t) {
-      const TriangleConstants& triangle = triangles[t];
-      const TriangleDeformation deformation = triangleDeformation(triangle, positions, velocities);
-      MembraneResponse response =
-          model.stretch.evaluate(deformation, triangle.restArea, model.hessianMode);
-      response += model.shear.evaluate(deformation, triangle.restArea, model.hessianMode);
-      Vector6 rightHandSide =
-          coefficients.forceScale * (response.elasticStress + response.dampingStress);
-      if (correct) {
-        // K w = G^T K_F (G w): map w to F-space once instead of forming the 9x9 element matrix.
-        Vector6 correctionF = Vector6::Zero();
-        for (int corner = 0; corner < 3; ++corner) {
-          const auto w = particle(correction, triangle.particles[corner]);
-          correctionF.head<3>() += triangle.dwu[corner] * w;
-          correctionF.tail<3>() += triangle.dwv[corner] * w;
-        }
-        rightHandSide += coefficients.correctionScale * (response.stiffness * correctionF);
-      }
-      buffers.triangleRightHandSide[t] = rightHandSide;
-      buffers.triangleMatrix[t] = coefficients.dampingScale * response.damping +
-                                  coefficients.stiffnessScale * response.stiffness;
-    }
+    evaluateMembraneElements(model.stretch, model.shear, model.hessianMode, triangles, begin, end,
+                             positions, velocities, correction, coefficients, buffers.triangles);
   });
-
   const auto& bends = asset.bends();
   parallelFor(threads, static_cast<Index>(bends.size()), [&](Index begin, Index end) {
     evaluateBendElements(model.bend, bends, begin, end, positions, velocities, correction,
@@ -160,49 +194,28 @@ void assembleSystem(const ClothAsset& asset, const ElementBuffers& buffers,
                     int threads) {
   const Index n = asset.particleCount();
   rightHandSide = coefficients.forceScale * externalForce;
+  double* values = nullptr;
   if (matrix != nullptr) {
     matrix->setZero();
     for (Index i = 0; i < n; ++i) {
-      matrix->block(matrix->pattern().diagonalSlot[i]).diagonal().setConstant(
-          coefficients.massScale * masses[i]);
+      matrix->block(matrix->pattern().diagonalSlot[i])
+          .diagonal()
+          .setConstant(coefficients.massScale * masses[i]);
     }
+    values = matrix->values();
   }
 
   // Each thread owns a range of rows (particles) and adds, in ascending element order, the
   // contributions of every element to its own rows only: no two threads write the same block or
-  // entry of b, and every sum is taken in element order, the same for any thread count. A
-  // stencil's block (b, a) is added as the transpose of its block (a, b).
+  // entry of b, and every sum is taken in element order, the same for any thread count. A block
+  // (b, a) is added as the transpose of block (a, b), so A is symmetric to the last bit.
   const auto& triangles = asset.triangles();
   const auto& bends = asset.bends();
   parallelRanges(threads, n, [&](Index firstRow, Index endRow) {
-    const auto owned = [&](Index particleIndex) {
-      return particleIndex >= firstRow && particleIndex < endRow;
-    };
-    for (std::size_t t = 0; t < triangles.size(); ++t) {
-      const TriangleConstants& triangle = triangles[t];
-      if (!owned(triangle.particles[0]) && !owned(triangle.particles[1]) &&
-          !owned(triangle.particles[2])) {
-        continue;
-      }
-      const Vector6& stress = buffers.triangleRightHandSide[t];
-      const Matrix6& element = buffers.triangleMatrix[t];
-      const Matrix3 uu = element.block<3, 3>(0, 0), uv = element.block<3, 3>(0, 3),
-                    vu = element.block<3, 3>(3, 0), vv = element.block<3, 3>(3, 3);
-      for (int a = 0; a < 3; ++a) {
-        if (!owned(triangle.particles[a])) continue;
-        particle(rightHandSide, triangle.particles[a]) -=
-            triangle.dwu[a] * stress.head<3>() + triangle.dwv[a] * stress.tail<3>();
-        if (matrix == nullptr) continue;
-        // Block (a, b) of G^T K_F G, with dF/dx_a = (dwu_a I; dwv_a I).
-        for (int b = 0; b < 3; ++b) {
-          matrix->block(triangle.slots[a * 3 + b]) +=
-              (triangle.dwu[a] * triangle.dwu[b]) * uu + (triangle.dwu[a] * triangle.dwv[b]) * uv +
-              (triangle.dwv[a] * triangle.dwu[b]) * vu + (triangle.dwv[a] * triangle.dwv[b]) * vv;
-        }
-      }
-    }
     const RowRange rows{firstRow, endRow};
-    double* values = matrix != nullptr ? matrix->values() : nullptr;
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+      addTriangle(triangles[t], buffers.triangles[t], rows, values, rightHandSide);
+    }
     for (std::size_t e = 0; e < bends.size(); ++e) {
       addBend(bends[e], buffers.bends[e], rows, values, rightHandSide);
     }

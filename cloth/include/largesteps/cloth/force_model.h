@@ -4,8 +4,9 @@
 // Two passes, so that each stage of the step can be timed and spread over threads without
 // write conflicts:
 //   evaluateElements: per triangle and per bending stencil, the element's contribution in a
-//     compact form (a 6-vector and 6x6 matrix against F per triangle, a gradient and two scalars
-//     per stencil, bend_energy.h), written to that element's own slot of ElementBuffers;
+//     compact form (the corner-1 and corner-2 blocks and right-hand sides of a triangle,
+//     membrane_element.h; a gradient and two scalars per stencil, bend_energy.h), written to
+//     that element's own slot of ElementBuffers;
 //   assembleSystem: sums the contributions into the block matrix A and the right-hand side b,
 //     each thread into its own rows and in element order, so the sums come out the same on any
 //     number of threads.
@@ -20,6 +21,7 @@
 #include "largesteps/cloth/block_sparse_matrix.h"
 #include "largesteps/cloth/cloth_asset.h"
 #include "largesteps/cloth/material.h"
+#include "largesteps/cloth/membrane_element.h"
 #include "largesteps/cloth/membrane_response.h"
 #include "largesteps/cloth/shear_energy.h"
 #include "largesteps/cloth/stretch_energy.h"
@@ -38,9 +40,8 @@ struct ForceModel {
 
 // Per-element contributions, sized once per asset.
 struct ElementBuffers {
-  std::vector<Vector6> triangleRightHandSide;  // scattered into b through -dwu/dx, -dwv/dx
-  std::vector<Matrix6> triangleMatrix;         // dampingScale D_F + stiffnessScale K_F
-  std::vector<BendContribution> bends;         // bend_energy.h
+  std::vector<TriangleContribution> triangles;  // membrane_element.h
+  std::vector<BendContribution> bends;          // bend_energy.h
 
   void resize(const ClothAsset& asset);
 };

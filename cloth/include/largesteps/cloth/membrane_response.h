@@ -2,7 +2,7 @@
 // What one in-plane condition energy (stretch or shear) of one triangle returns, written against
 // the deformation gradient F = [wu wv] stacked as the 6-vector (wu; wv). Working in F keeps each
 // energy small: the corners enter only through the constant maps dwu/dx_k, dwv/dx_k
-// (cloth_asset.h), which force_model.cpp applies once for all energies.
+// (cloth_asset.h). The solver's kernel for both terms at once is membrane_element.h.
 
 #include "largesteps/cloth/types.h"
 

@@ -7,7 +7,9 @@
 // of Baraff-Witkin Cloth"). The projection is closed form: J has eigenvalue +1 on the vectors
 // (e, e)/sqrt2 and -1 on (e, -e)/sqrt2; in that basis the matrix splits into sigma on two
 // directions, -sigma on two more, and a 2x2 block on the plane that holds g. Negative
-// eigenvalues of each part are set to zero (shear_energy.cpp).
+// eigenvalues of each part are set to zero (shear_energy.cpp, with an eigen-solver for the 2x2
+// block). This is the reference, one term at a time; the solver's kernel (membrane_element.h)
+// fuses stretch and shear and takes the 2x2 block's eigenvalues in closed form.
 
 #include "largesteps/cloth/membrane_response.h"
 

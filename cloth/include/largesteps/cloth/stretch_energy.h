@@ -9,7 +9,8 @@
 //   stiffness = a [ k w^ w^T + (k C + k_d Cdot) (I - w^ w^T)/|w| ].
 // The second term is negative under compression (|w| < b) or fast shortening: the projected
 // mode clamps its coefficient at zero, which is the exact positive semidefinite projection
-// because w^ w^T and (I - w^ w^T) are orthogonal projectors.
+// because w^ w^T and (I - w^ w^T) are orthogonal projectors. This is the reference, one term at
+// a time; the solver's kernel (membrane_element.h) fuses stretch and shear.
 
 #include "largesteps/cloth/membrane_response.h"
 
