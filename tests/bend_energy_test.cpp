@@ -1,7 +1,10 @@
 // Per-element checks of the bend term (../shared/docs/method.md section 7): the bend angle and its
-// gradient, the force against finite differences of the energy, the damping Jacobian, and the
-// Gauss-Newton stiffness against finite differences of the force. Stencil helpers (layout in
+// gradient, the force against finite differences of the energy, the damping Jacobian, the
+// Gauss-Newton stiffness against finite differences of the force, the solver's kernel against
+// BendEnergy::evaluate, and the angle against atan2 of exact sine and cosine terms. Stencil helpers (layout in
 // cloth_asset.h: edge x0-x1, wing tips x2 and x3) are in element_test_support.h.
+
+#include <cmath>
 
 #include "element_test_support.h"
 #include "finite_difference.h"
@@ -176,4 +179,36 @@ TEST_CASE("bend kernel contributions equal the reference bend response", "[energ
       CHECK(contribution.matrixScale > 0.0);
     }
   }
+}
+
+TEST_CASE("bend angle is atan2 of the stencil's sine and cosine terms to one unit in the last place",
+          "[energy][bend]") {
+  // Integer corners keep every cross and dot product exact, and an edge along x of integer length
+  // keeps |e| exact, so atan2 of the exact terms (bend_energy.cpp) is the reference; nearly flat
+  // stencils take the kernel's series, folded ones std::atan2 itself.
+  std::mt19937 generator(26);
+  std::uniform_int_distribution<int> coordinate(-40, 40), height(20, 60), lift(-6, 6);
+  int seriesCases = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const bool folded = trial % 10 == 0;
+    const double length = 30.0 + trial % 7;
+    const Vector3 x0(0.0, 0.0, 0.0), x1(length, 0.0, 0.0);
+    const Vector3 x2(coordinate(generator), height(generator),
+                     folded ? 4 * lift(generator) * 10 : lift(generator));
+    const Vector3 x3(coordinate(generator), -height(generator),
+                     folded ? 4 * lift(generator) * 10 : lift(generator));
+    Vector12 stencil;
+    stencil << x0, x1, x2, x3;
+    const Vector3 edge = x1 - x0, sideA = x2 - x0, sideB = x3 - x0;
+    const Vector3 normalA = edge.cross(sideA), normalB = sideB.cross(edge);
+    const double sine = -normalA.dot(sideB) * length, cosine = normalA.dot(normalB);
+    if (normalA.squaredNorm() == 0.0 || normalB.squaredNorm() == 0.0) continue;
+    const double expected = std::atan2(sine, cosine);
+    const double angle = bendAngle(stencil);
+    INFO("trial " << trial << ", expected " << expected << ", got " << angle);
+    const double unit = std::nextafter(std::abs(expected), INFINITY) - std::abs(expected);
+    CHECK(std::abs(angle - expected) <= unit);
+    if (cosine > 0.0 && 8.0 * std::abs(sine) <= cosine) ++seriesCases;
+  }
+  CHECK(seriesCases > 1000);
 }

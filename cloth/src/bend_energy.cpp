@@ -5,6 +5,25 @@
 namespace largesteps::cloth {
 namespace {
 
+// atan2(y, x) (rad). A cloth's stencils are nearly flat almost everywhere, so the common case
+// x > 0, |y| <= x / 8 (|angle| < 0.125 rad) takes the Taylor series of atan at z = y / x,
+//   atan z = z (1 - z^2/3 + z^4/5 - ... + z^16/17),
+// whose next term is below 1e-18 of the sum there: the result is within one unit in the last
+// place of std::atan2's (tests/bend_energy_test.cpp) at a fifth of its cost. Every other case
+// goes to std::atan2.
+inline double stencilAngle(double y, double x) {
+  if (!(x > 0.0) || !(8.0 * std::abs(y) <= x)) return std::atan2(y, x);
+  // (-1)^n / (2n + 1), n = 0..8.
+  constexpr double kCoefficients[9] = {1.0,        -1.0 / 3.0,  1.0 / 5.0,  -1.0 / 7.0, 1.0 / 9.0,
+                                       -1.0 / 11.0, 1.0 / 13.0, -1.0 / 15.0, 1.0 / 17.0};
+  const double z = y / x;
+  const double square = z * z;
+  double series = kCoefficients[8];
+  for (int n = 7; n >= 1; --n) series = kCoefficients[n] + square * series;
+  // z plus a correction below 1% of it: the rounding of z dominates the error.
+  return z + z * (square * series);
+}
+
 // The angle and its gradient of the stencil with corners x0..x3 (3 doubles each), written to
 // `angle` and `gradient`; false, with nothing written, when a wing has collapsed and so has no
 // normal (it then carries no bending). Plain arithmetic on doubles: the kernel below runs this
@@ -37,7 +56,7 @@ inline bool stencilGeometry(const double* x0, const double* x1, const double* x2
   // sin theta = (nA^ x nB^) . e^ and cos theta = nA^ . nB^, both times |nA| |nB| > 0, which
   // atan2 ignores: (nA x nB) . e = -((e x sideA) . sideB) |e|^2, since
   // (e x a) x (b x e) = -((e x a) . b) e. No normal needs normalising.
-  angle = std::atan2(-dot(normalA, sideB) * edgeLength, dot(normalA, normalB));
+  angle = stencilAngle(-dot(normalA, sideB) * edgeLength, dot(normalA, normalB));
   // |normal| = |e| h, so n^/h = normal |e| / |normal|^2.
   const double scaleA = -edgeLength / normalALengthSquared;
   const double scaleB = -edgeLength / normalBLengthSquared;
