@@ -15,11 +15,8 @@ ForceModel ForceModel::fromMaterial(const ClothMaterial& material) {
 }
 
 void ElementBuffers::resize(const ClothAsset& asset) {
-  triangleRightHandSide.resize(asset.triangles().size());
-  triangleMatrix.resize(asset.triangles().size());
-  bendGradient.resize(asset.bends().size());
-  bendRightHandSide.resize(asset.bends().size());
-  bendMatrix.resize(asset.bends().size());
+  triangles.resize(asset.triangles().size());
+  bends.resize(asset.bends().size());
 }
 
 std::pair<Vector3, Vector3> deformationGradient(const TriangleConstants& triangle,
@@ -51,58 +48,143 @@ Vector12 gatherStencil(const BendConstants& bend, const Vector& vector) {
   return stacked;
 }
 
+// The block updates read everything before they write, so that the compiler needs no check of
+// whether the target overlaps the operands, and vectorises them. Blocks are 9 row-major doubles.
+
+// target += block.
+void addBlock(double* target, const double* block) {
+  double sum[9];
+  for (int k = 0; k < 9; ++k) sum[k] = target[k] + block[k];
+  for (int k = 0; k < 9; ++k) target[k] = sum[k];
+}
+
+// target -= first + second: a block of corner 0 from two of corners 1 and 2 (cornerZeroBlocks,
+// membrane_element.h).
+void subtractSum(double* target, const double* first, const double* second) {
+  double sum[9];
+  for (int k = 0; k < 9; ++k) sum[k] = target[k] - (first[k] + second[k]);
+  for (int k = 0; k < 9; ++k) target[k] = sum[k];
+}
+
+// target += (b11 + b22) + (b12 + b21): block (0, 0) of a triangle.
+void addCornerZero(double* target, const TriangleContribution& contribution) {
+  const double* b11 = contribution.block11.data();
+  const double* b12 = contribution.block12.data();
+  const double* b21 = contribution.block21.data();
+  const double* b22 = contribution.block22.data();
+  double sum[9];
+  for (int k = 0; k < 9; ++k) sum[k] = target[k] + ((b11[k] + b22[k]) + (b12[k] + b21[k]));
+  for (int k = 0; k < 9; ++k) target[k] = sum[k];
+}
+
+// target += block^T.
+void addTransposedBlock(double* target, const double* block) {
+  double sum[9];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) sum[3 * i + j] = target[3 * i + j] + block[3 * j + i];
+  }
+  for (int k = 0; k < 9; ++k) target[k] = sum[k];
+}
+
+// The rows one thread of assembleSystem writes.
+struct RowRange {
+  Index first, end;
+  bool owns(Index row) const { return row >= first && row < end; }
+};
+
+// One triangle's contribution to the owned rows of b and, when `values` is not null, of A.
+void addTriangle(const TriangleConstants& triangle, const TriangleContribution& contribution,
+                 const RowRange& rows, double* values, Vector& rightHandSide) {
+  const auto& corners = triangle.particles;
+  const bool own0 = rows.owns(corners[0]), own1 = rows.owns(corners[1]),
+             own2 = rows.owns(corners[2]);
+  if (!own0 && !own1 && !own2) return;
+  // A triangle's corner forces sum to zero (membrane_element.h).
+  if (own0) {
+    particle(rightHandSide, corners[0]) -=
+        contribution.rightHandSide[0] + contribution.rightHandSide[1];
+  }
+  if (own1) particle(rightHandSide, corners[1]) += contribution.rightHandSide[0];
+  if (own2) particle(rightHandSide, corners[2]) += contribution.rightHandSide[1];
+  if (values == nullptr) return;
+  // Corner 0's blocks by the zero sums, as cornerZeroBlocks (membrane_element.h) has them.
+  const double* b11 = contribution.block11.data();
+  const double* b12 = contribution.block12.data();
+  const double* b21 = contribution.block21.data();
+  const double* b22 = contribution.block22.data();
+  const auto& slots = triangle.slots;
+  if (own0) {
+    addCornerZero(values + 9 * slots[0], contribution);
+    subtractSum(values + 9 * slots[1], b11, b21);
+    subtractSum(values + 9 * slots[2], b12, b22);
+  }
+  if (own1) {
+    subtractSum(values + 9 * slots[3], b11, b12);
+    addBlock(values + 9 * slots[4], b11);
+    addBlock(values + 9 * slots[5], b12);
+  }
+  if (own2) {
+    subtractSum(values + 9 * slots[6], b21, b22);
+    addBlock(values + 9 * slots[7], b21);
+    addBlock(values + 9 * slots[8], b22);
+  }
+}
+
+// One bending stencil's contribution: b_e = -rightHandSide g, A_e = matrixScale g g^T.
+void addBend(const BendConstants& bend, const BendContribution& contribution, const RowRange& rows,
+             double* values, Vector& rightHandSide) {
+  const auto& corners = bend.particles;
+  const bool own[4] = {rows.owns(corners[0]), rows.owns(corners[1]), rows.owns(corners[2]),
+                       rows.owns(corners[3])};
+  if (!own[0] && !own[1] && !own[2] && !own[3]) return;
+  const auto& gradient = contribution.angleGradient;
+  for (int a = 0; a < 4; ++a) {
+    if (own[a]) particle(rightHandSide, corners[a]) -= contribution.rightHandSide * gradient[a];
+  }
+  if (values == nullptr) return;
+  // Block (a, b) = (scale g_a) g_b^T, computed once for a < b and added as block (b, a)
+  // transposed; the diagonal blocks mirror their upper triangle.
+  const double scale = contribution.matrixScale;
+  const Vector3 scaled[4] = {scale * gradient[0], scale * gradient[1], scale * gradient[2],
+                             scale * gradient[3]};
+  const auto diagonal = [&](int a) {
+    if (!own[a]) return;
+    const double* s = scaled[a].data();
+    const double* g = gradient[a].data();
+    const double upper01 = s[0] * g[1], upper02 = s[0] * g[2], upper12 = s[1] * g[2];
+    const double block[9] = {s[0] * g[0], upper01, upper02, upper01,    s[1] * g[1],
+                             upper12,     upper02, upper12, s[2] * g[2]};
+    addBlock(values + 9 * bend.slots[a * 4 + a], block);
+  };
+  const auto pair = [&](int a, int b) {
+    if (!own[a] && !own[b]) return;
+    const double* s = scaled[a].data();
+    const double* g = gradient[b].data();
+    const double block[9] = {s[0] * g[0], s[0] * g[1], s[0] * g[2], s[1] * g[0], s[1] * g[1],
+                             s[1] * g[2], s[2] * g[0], s[2] * g[1], s[2] * g[2]};
+    if (own[a]) addBlock(values + 9 * bend.slots[a * 4 + b], block);
+    if (own[b]) addTransposedBlock(values + 9 * bend.slots[b * 4 + a], block);
+  };
+  diagonal(0), diagonal(1), diagonal(2), diagonal(3);
+  pair(0, 1), pair(0, 2), pair(0, 3), pair(1, 2), pair(1, 3), pair(2, 3);
+}
+
 }  // namespace
 
 void evaluateElements(const ClothAsset& asset, const ForceModel& model, const Vector& positions,
                       const Vector& velocities, const Vector& correction,
                       const SystemCoefficients& coefficients, ElementBuffers& buffers,
                       int threads) {
-  const auto& triangles = asset.triangles();
-  const bool correct = coefficients.correctionScale != 0.0;
   // Each element writes only its own buffer entries, so any split over threads is exact.
+  const auto& triangles = asset.triangles();
   parallelFor(threads, static_cast<Index>(triangles.size()), [&](Index begin, Index end) {
-    for (Index t = begin; t < end; ++t) {
-      const TriangleConstants& triangle = triangles[t];
-      const TriangleDeformation deformation = triangleDeformation(triangle, positions, velocities);
-      MembraneResponse response =
-          model.stretch.evaluate(deformation, triangle.restArea, model.hessianMode);
-      response += model.shear.evaluate(deformation, triangle.restArea, model.hessianMode);
-      Vector6 rightHandSide =
-          coefficients.forceScale * (response.elasticStress + response.dampingStress);
-      if (correct) {
-        // K w = G^T K_F (G w): map w to F-space once instead of forming the 9x9 element matrix.
-        Vector6 correctionF = Vector6::Zero();
-        for (int corner = 0; corner < 3; ++corner) {
-          const auto w = particle(correction, triangle.particles[corner]);
-          correctionF.head<3>() += triangle.dwu[corner] * w;
-          correctionF.tail<3>() += triangle.dwv[corner] * w;
-        }
-        rightHandSide += coefficients.correctionScale * (response.stiffness * correctionF);
-      }
-      buffers.triangleRightHandSide[t] = rightHandSide;
-      buffers.triangleMatrix[t] = coefficients.dampingScale * response.damping +
-                                  coefficients.stiffnessScale * response.stiffness;
-    }
+    evaluateMembraneElements(model.stretch, model.shear, model.hessianMode, triangles, begin, end,
+                             positions, velocities, correction, coefficients, buffers.triangles);
   });
-
   const auto& bends = asset.bends();
   parallelFor(threads, static_cast<Index>(bends.size()), [&](Index begin, Index end) {
-    for (Index e = begin; e < end; ++e) {
-      const BendConstants& bend = bends[e];
-      const BendResponse response =
-          model.bend.evaluate(gatherStencil(bend, positions), gatherStencil(bend, velocities),
-                              bend.energyScale, bend.restAngle);
-      // force = -forceMagnitude g, so b_e = -(forceScale forceMagnitude + correction) g.
-      double rightHandSide = coefficients.forceScale * response.forceMagnitude;
-      if (correct) {
-        rightHandSide += coefficients.correctionScale * response.stiffnessScale *
-                         response.angleGradient.dot(gatherStencil(bend, correction));
-      }
-      buffers.bendGradient[e] = response.angleGradient;
-      buffers.bendRightHandSide[e] = rightHandSide;
-      buffers.bendMatrix[e] = coefficients.dampingScale * response.dampingScale +
-                              coefficients.stiffnessScale * response.stiffnessScale;
-    }
+    evaluateBendElements(model.bend, bends, begin, end, positions, velocities, correction,
+                         coefficients, buffers.bends);
   });
 }
 
@@ -112,64 +194,30 @@ void assembleSystem(const ClothAsset& asset, const ElementBuffers& buffers,
                     int threads) {
   const Index n = asset.particleCount();
   rightHandSide = coefficients.forceScale * externalForce;
+  double* values = nullptr;
   if (matrix != nullptr) {
     matrix->setZero();
     for (Index i = 0; i < n; ++i) {
-      matrix->block(matrix->pattern().diagonalSlot[i]).diagonal().setConstant(
-          coefficients.massScale * masses[i]);
+      matrix->block(matrix->pattern().diagonalSlot[i])
+          .diagonal()
+          .setConstant(coefficients.massScale * masses[i]);
     }
+    values = matrix->values();
   }
 
   // Each thread owns a range of rows (particles) and adds, in ascending element order, the
   // contributions of every element to its own rows only: no two threads write the same block or
-  // entry of b, and every sum is taken in element order, the same for any thread count.
+  // entry of b, and every sum is taken in element order, the same for any thread count. A block
+  // (b, a) is added as the transpose of block (a, b), so A is symmetric to the last bit.
   const auto& triangles = asset.triangles();
   const auto& bends = asset.bends();
   parallelRanges(threads, n, [&](Index firstRow, Index endRow) {
-    const auto owned = [&](Index particleIndex) {
-      return particleIndex >= firstRow && particleIndex < endRow;
-    };
+    const RowRange rows{firstRow, endRow};
     for (std::size_t t = 0; t < triangles.size(); ++t) {
-      const TriangleConstants& triangle = triangles[t];
-      if (!owned(triangle.particles[0]) && !owned(triangle.particles[1]) &&
-          !owned(triangle.particles[2])) {
-        continue;
-      }
-      const Vector6& stress = buffers.triangleRightHandSide[t];
-      const Matrix6& element = buffers.triangleMatrix[t];
-      const Matrix3 uu = element.block<3, 3>(0, 0), uv = element.block<3, 3>(0, 3),
-                    vu = element.block<3, 3>(3, 0), vv = element.block<3, 3>(3, 3);
-      for (int a = 0; a < 3; ++a) {
-        if (!owned(triangle.particles[a])) continue;
-        particle(rightHandSide, triangle.particles[a]) -=
-            triangle.dwu[a] * stress.head<3>() + triangle.dwv[a] * stress.tail<3>();
-        if (matrix == nullptr) continue;
-        // Block (a, b) of G^T K_F G, with dF/dx_a = (dwu_a I; dwv_a I).
-        for (int b = 0; b < 3; ++b) {
-          matrix->block(triangle.slots[a * 3 + b]) +=
-              (triangle.dwu[a] * triangle.dwu[b]) * uu + (triangle.dwu[a] * triangle.dwv[b]) * uv +
-              (triangle.dwv[a] * triangle.dwu[b]) * vu + (triangle.dwv[a] * triangle.dwv[b]) * vv;
-        }
-      }
+      addTriangle(triangles[t], buffers.triangles[t], rows, values, rightHandSide);
     }
     for (std::size_t e = 0; e < bends.size(); ++e) {
-      const BendConstants& bend = bends[e];
-      if (!owned(bend.particles[0]) && !owned(bend.particles[1]) && !owned(bend.particles[2]) &&
-          !owned(bend.particles[3])) {
-        continue;
-      }
-      const Vector12& gradient = buffers.bendGradient[e];
-      const double scale = buffers.bendMatrix[e];
-      for (int a = 0; a < 4; ++a) {
-        if (!owned(bend.particles[a])) continue;
-        particle(rightHandSide, bend.particles[a]) -=
-            buffers.bendRightHandSide[e] * gradient.segment<3>(3 * a);
-        if (matrix == nullptr) continue;
-        for (int b = 0; b < 4; ++b) {
-          matrix->block(bend.slots[a * 4 + b]) +=
-              scale * gradient.segment<3>(3 * a) * gradient.segment<3>(3 * b).transpose();
-        }
-      }
+      addBend(bends[e], buffers.bends[e], rows, values, rightHandSide);
     }
   });
 }
