@@ -159,7 +159,8 @@ void checkSymmetricPositiveDefinite(const BlockSparseMatrix& matrix, const Parti
     CAPTURE(settings.coarseVisits, trial, multigrid.levelCount(), asymmetry, nonlinearity,
             u.dot(cycleU));
     CHECK(asymmetry < 1e-10);
-    CHECK(nonlinearity < 1e-12);
+    // Round-off: a free sheet's cycle amplifies its smoothest mode by about 1e4 over the rest.
+    CHECK(nonlinearity < 1e-10);
     if (trial == 0)
       WARN("coarseVisits " << settings.coarseVisits << ", " << multigrid.levelCount()
                            << " levels: |u.Bv - v.Bu| / sqrt(u.Bu v.Bv) = " << asymmetry);
@@ -181,14 +182,19 @@ struct SceneSystem {
   ParticleFilter filter;
 };
 
-SceneSystem hangingSheetSystem(int resolution, int frames) {
+SceneSystem sceneSystem(largesteps::engine::Scene (*build)(const largesteps::samples::SceneOptions&),
+                        int resolution, int frames) {
   largesteps::samples::SceneOptions options;
   options.resolution = resolution;
-  largesteps::engine::Scene scene = largesteps::samples::buildHangingSheet(options);
+  largesteps::engine::Scene scene = build(options);
   largesteps::testing::runFrames(scene, frames);
   const auto& integrator =
       dynamic_cast<const ImplicitEuler&>(largesteps::testing::firstCloth(scene).integrator());
   return {integrator.lastMatrix(), integrator.lastFilter()};
+}
+
+SceneSystem hangingSheetSystem(int resolution, int frames) {
+  return sceneSystem(largesteps::samples::buildHangingSheet, resolution, frames);
 }
 
 }  // namespace
@@ -234,13 +240,25 @@ TEST_CASE("the multigrid cycle is a symmetric positive definite linear operator"
   SECTION("a 24x24 hanging sheet after 5 frames: a W-cycle above a V-cycle") {
     // Levels of 576, 144, 36 and 9 rows: the 144-row level is visited twice, the 36-row one
     // (fewer than revisitRows) once per visit, so both kinds of visit meet in one cycle.
+    MultigridSettings settings;
+    settings.revisitRows = 100;
     const SceneSystem system = hangingSheetSystem(24, 5);
     MultigridPreconditioner levels;
-    levels.build(system.matrix.sharedPattern(), MultigridSettings{});
+    levels.build(system.matrix.sharedPattern(), settings);
     REQUIRE(levels.levelCount() == 4);
-    REQUIRE(levels.levelRows(1) >= MultigridSettings{}.revisitRows);
-    REQUIRE(levels.levelRows(2) < MultigridSettings{}.revisitRows);
-    checkSymmetricPositiveDefinite(system.matrix, system.filter, 29);
+    REQUIRE(levels.levelRows(1) >= settings.revisitRows);
+    REQUIRE(levels.levelRows(2) < settings.revisitRows);
+    checkSymmetricPositiveDefinite(system.matrix, system.filter, 29, settings);
+  }
+  SECTION("a free 32x32 sheet after a frame: nothing constrained, nothing filtered") {
+    // A free sheet at rest has no constraint and no contact: the filter is empty and the
+    // levels are the plain system. (A cycle that went indefinite here kept a falling sheet
+    // in the air: its first preconditioned residual had r . B r < 0.)
+    const SceneSystem system = sceneSystem(largesteps::samples::buildFreeFall, 32, 1);
+    REQUIRE(system.filter.particles.empty());
+    const Eigen::MatrixXd dense = system.matrix.toDense();
+    CHECK(largesteps::testing::smallestEigenvalueRatio(dense) > 1e-12);
+    checkSymmetricPositiveDefinite(system.matrix, system.filter, 31);
   }
   SECTION("a 16x16 hanging sheet after 5 frames, V-cycle") {
     // For contrast with the W-cycle above: with coarseVisits = 1 no coarse level is revisited,

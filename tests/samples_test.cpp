@@ -131,3 +131,42 @@ TEST_CASE("skirt: the skirt turns with the twisting hips and never passes throug
   }
   CHECK(lowestHeight(testing::firstCloth(run.scene)) > 0.2);  // the hem clears the ground
 }
+
+TEST_CASE("cape: a 250 ms frame on a 1 ms budget takes a few large steps and leaves the cape "
+          "sound",
+          "[samples][budget]") {
+  // A loading hitch hands the cloth fifteen frames' time at once. Under a deterministic clock
+  // (0.5 ms an attempt, 0.1 ms a CG iteration: one step of five iterations fills the budget) the
+  // budgeted cape covers the hitch in a few large steps where the stepper alone takes its own
+  // size through it, and the hitch and the frames after it keep what is never traded: finite,
+  // pins exact, nothing inside the character, strain within the bounds. (The issue's 2 ms for
+  // that frame is not met: the quarter-second step meets new contacts and a crossing with the
+  // legs, and each retry is a solve; see the README.)
+  const int hitchFrame = 60, frames = 75;
+  const auto hitchFrameOf = [&](double budgetMs, bool check) {
+    SampleRun run = loadSample("cape", frames);
+    for (engine::ClothDescription& cloth : run.description.cloths) cloth.solver.budgetMs = budgetMs;
+    run.scene = engine::buildScene(run.description);
+    run.scene.loop->setHitch(hitchFrame, 0.25);
+    cloth::WorkClock clock(0.5, 0.1);
+    cloth::Cloth& cape = testing::firstCloth(run.scene);
+    cape.setBudgetClock(&clock);
+    cloth::FrameProfile hitch;
+    for (int frame = 1; frame <= frames; ++frame) {
+      INFO("frame " << frame);
+      const cloth::FrameProfile profile =
+          check ? checkedFrame(run.scene, 0.1 + 2e-3)
+                : run.scene.loop->tick().components.front().profile;
+      if (check) CHECK(attachmentError(run.scene) < 1e-9);
+      if (frame == hitchFrame) hitch = profile;
+    }
+    CHECK(run.scene.loop->frameLength(hitchFrame) == 0.25);
+    return hitch;
+  };
+  const cloth::FrameProfile alone = hitchFrameOf(0.0, false), kept = hitchFrameOf(1.0, true);
+  CAPTURE(alone.steps, alone.rejected, kept.steps, kept.rejected, kept.forcedRetries,
+          kept.budgetMsUsed);
+  CHECK(alone.steps >= 6);
+  CHECK(kept.steps <= 3);
+  CHECK((kept.steps + kept.rejected) * 2 <= alone.steps + alone.rejected);
+}

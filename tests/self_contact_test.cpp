@@ -6,8 +6,6 @@
 #include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
-#include <chrono>
-#include <cstdio>
 #include <cstdlib>
 #include <new>
 #include <random>
@@ -513,9 +511,13 @@ TEST_CASE("once sized, finding springs and crossings allocates nothing", "[self_
   CHECK(!crossings.empty());
 }
 
-TEST_CASE("cost on a 64x64 sheet folded onto itself", "[self_contact][timing]") {
+TEST_CASE("a 64x64 sheet folded onto itself: springs between its layers, no crossing as the top "
+          "layer sinks",
+          "[self_contact]") {
   // Half of a 1 m sheet folded back over the other half with a 3 mm gap (a fold of radius
-  // 1.5 mm): the case where every triangle of the top layer has candidates below it.
+  // 1.5 mm): the case where every triangle of the top layer has candidates below it. What this
+  // costs is the benchmark's business (`largesteps bench`, the fold's collide column), not a
+  // test's: no test times anything.
   const int resolution = 64;
   const TriangleMesh mesh = makeGridSheet(resolution, 1.0, 1.0, Vector3::Zero(), Vector3::UnitZ());
   const auto asset = ClothAsset::fromMesh(mesh);
@@ -543,37 +545,10 @@ TEST_CASE("cost on a 64x64 sheet folded onto itself", "[self_contact][timing]") 
   const Pairs swept = withoutShared(*asset, candidatePairs(*asset, {&start, &end}, kThickness));
   SelfContact contact;
   std::vector<ContactSpring> springs, crossings;
-  // The first call builds the per-asset tables and sizes the scratch.
-  const auto first = std::chrono::steady_clock::now();
   contact.findSprings(*asset, proximity, start, start, kThickness, springs);
-  const double firstMs =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - first).count();
-  contact.findCrossings(*asset, swept, start, end, kThickness, crossings);
-  const int repeats = 20;
-  double springMs = 1e30, crossingMs = 1e30;
-  int crossingCount = 0;
-  for (int repeat = 0; repeat < repeats; ++repeat) {
-    springs.clear();
-    crossings.clear();
-    const auto t0 = std::chrono::steady_clock::now();
-    contact.findSprings(*asset, proximity, start, start, kThickness, springs);
-    const auto t1 = std::chrono::steady_clock::now();
-    crossingCount = contact.findCrossings(*asset, swept, start, end, kThickness, crossings);
-    const auto t2 = std::chrono::steady_clock::now();
-    springMs = std::min(springMs, std::chrono::duration<double, std::milli>(t1 - t0).count());
-    crossingMs = std::min(crossingMs, std::chrono::duration<double, std::milli>(t2 - t1).count());
-  }
-  std::printf(
-      "64x64 folded sheet: %zu proximity candidates, %zu springs, findSprings %.3f ms "
-      "(first call %.3f ms); %zu swept candidates, %d crossings, findCrossings %.3f ms "
-      "(best of %d, wall clock)\n",
-      proximity.size(), springs.size(), springMs, firstMs, swept.size(), crossingCount, crossingMs,
-      repeats);
+  const int crossingCount = contact.findCrossings(*asset, swept, start, end, kThickness, crossings);
+  CAPTURE(proximity.size(), swept.size());
   CHECK(springs.size() > 1000);
   CHECK(crossingCount == 0);
   CHECK(largesteps::testing::countIntersectingTrianglePairs(*asset, end) == 0);
-  // A loose bound, against a broken (quadratic) narrow phase rather than a busy machine: about
-  // 7 ms each here on a shared two-core machine, about 0.12 microseconds a candidate.
-  CHECK(springMs < 60.0);
-  CHECK(crossingMs < 60.0);
 }

@@ -125,25 +125,33 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
   // of 8e-8 s (what steps halved from a remainder left of a frame) threw a hammock's box and
   // cloth apart. Less than a billionth of the frame left over is rounding.
   const double sliver = 1e-9 * frameDuration;
+  // The budget widens steps at most to half of the last one this frame threw away: the wider
+  // step would meet the same crossing or the same violent stretch again, and each retry halves
+  // the widest size it may try, down to the stepper's own.
+  double widestStep = maxStep;
+  double attemptSize = 0.0;  // the last attempt's size, which a new contact round repeats
   while (remaining > 0.0) {
     // Plan: the stepper's size, then what the budget allows.
     double h = std::min(state.nextStepSize, remaining);
     // Never leave less than the smallest step for a last one: take it into this one.
     if (remaining - h < floor)
       h = remaining;
+    // A new contact round takes the same step again, now holding the new contacts.
+    if (contactRound > 0)
+      h = attemptSize;
     StepProfile step;
     attemptSolver_ = inputs.solver;
     if (budget != nullptr && settings.adaptive) {
       const AttemptAllowance allowance = budget->allowance(budgetSettings, remaining, h, maxStep);
-      // Never widened again in a frame that had to retry for what the budget does not trade:
-      // the wider step would meet the same crossing or the same violent stretch again.
-      if (allowance.widened && contactRound == 0 && frame.forcedRetries == 0) {
-        h = remaining - allowance.stepSize < floor ? remaining : allowance.stepSize;
+      const double wide = std::min(allowance.stepSize, widestStep);
+      if (allowance.widened && contactRound == 0 && wide > h) {
+        h = remaining - wide < floor ? remaining : wide;
         step.widened = true;
       }
       attemptSolver_.budgetIterations = allowance.iterations;
       step.budgetIterations = allowance.iterations;
     }
+    attemptSize = h;
     step.stepSize = h;
     step.msCollide = pendingCollideMs;
     pendingCollideMs = 0.0;
@@ -234,6 +242,7 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
                           step.verdict == StepVerdict::AcceptedForBudget;
     if (!accepted && !atFloor && settings.adaptive) {
       frame.add(step);
+      widestStep = std::max(h / 2.0, floor);
       state.nextStepSize = std::max(h / 2.0, floor);
       state.goodStepsInARow = 0;
       contactRound = 0;

@@ -52,6 +52,7 @@ Trace runTrace(const BudgetCase& c, double budgetMs, int frames,
   options.cloth.threads = 1;
   RunConditions conditions;
   conditions.budgetMs = budgetMs;
+  conditions.threads = 1;
   conditions.hitches = std::move(hitches);
   LoadedScene loaded = loadScene(c.scene, options, conditions);
   engine::Scene& scene = loaded.scene;

@@ -90,9 +90,12 @@ int profileCommand(const std::vector<std::string>& list) {
   // frame spent outside the named stages (step bookkeeping, stretch checks, contact release).
   Series cpu{"frame CPU", {}}, wall{"frame wall", {}}, forces{"forces", {}},
       assembly{"assembly", {}}, solve{"solve", {}}, integrate{"integrate", {}},
-      collide{"collide", {}}, other{"other", {}};
+      limit{"strain limit", {}}, collide{"collide", {}}, other{"other", {}};
   Series steps{"steps", {}}, rejected{"rejected", {}}, iterations{"CG iterations", {}},
       contacts{"contacts", {}}, springs{"cloth springs", {}};
+  // What the budget traded and what forced it over (frame_budget.h, step_profile.h).
+  Series solveError{"solve error", {}}, refused{"subdiv. refused", {}},
+      forced{"forced retries", {}}, strainBefore{"strain pre-limit", {}};
   for (const cloth::FrameProfile& f : frames) {
     cpu.values.push_back(f.cpuMsTotal);
     wall.values.push_back(f.msTotal);
@@ -100,14 +103,19 @@ int profileCommand(const std::vector<std::string>& list) {
     assembly.values.push_back(f.msAssembly);
     solve.values.push_back(f.msSolve);
     integrate.values.push_back(f.msIntegrate);
+    limit.values.push_back(f.msLimit);
     collide.values.push_back(f.msCollide);
     other.values.push_back(std::max(0.0, f.msTotal - f.msForces - f.msAssembly - f.msSolve -
-                                             f.msIntegrate - f.msCollide));
+                                             f.msIntegrate - f.msLimit - f.msCollide));
     steps.values.push_back(f.steps);
     rejected.values.push_back(f.rejected);
     iterations.values.push_back(f.cgIterations);
     contacts.values.push_back(f.contacts);
     springs.values.push_back(f.selfContacts);
+    solveError.values.push_back(f.solveErrorMax);
+    refused.values.push_back(f.subdivisionsRefused);
+    forced.values.push_back(f.forcedRetries);
+    strainBefore.values.push_back(f.strainBeforeLimitMax);
   }
   const cloth::Cloth& cloth = scene.loop->components().front()->cloth();
   std::printf("largesteps profile %s: %d frames at %g fps, %d particles, %s, no rendering\n",
@@ -120,11 +128,25 @@ int profileCommand(const std::vector<std::string>& list) {
               "share");
   for (const Series* series : {&cpu, &wall})
     printSeries(*series, -1.0, false);
-  for (const Series* series : {&forces, &assembly, &solve, &integrate, &collide, &other})
+  for (const Series* series : {&forces, &assembly, &solve, &integrate, &limit, &collide, &other})
     printSeries(*series, statistics.msWallTotal, true);
   std::printf("  %-16s %9s %9s %9s %9s\n", "per frame", "median", "p95", "p99", "max");
-  for (const Series* series : {&steps, &rejected, &iterations, &contacts, &springs})
+  for (const Series* series :
+       {&steps, &rejected, &iterations, &contacts, &springs, &refused, &forced})
     printSeries(*series, 0.0, false);
+  for (const Series* series : {&strainBefore, &solveError})
+    printSeries(*series, -1.0, false);
+  if (!frames.empty() && frames.front().budgetMs > 0.0) {
+    int over = 0, overForced = 0;
+    for (const cloth::FrameProfile& f : frames) {
+      if (!f.overBudget) continue;
+      ++over;
+      if (f.forcedRetries > 0) ++overForced;
+    }
+    std::printf("  budget %.3f ms: %d of %zu frames over it (%d of them after retries it never "
+                "trades)\n",
+                frames.front().budgetMs, over, frames.size(), overForced);
+  }
 
   // The worst frames by wall-clock time, with what they did.
   std::vector<std::size_t> order(frames.size());
@@ -137,9 +159,9 @@ int profileCommand(const std::vector<std::string>& list) {
   for (std::size_t k = 0; k < worst; ++k) {
     const cloth::FrameProfile& f = frames[order[k]];
     std::printf("    frame %4zu %9.3f  solve %.3f, collide %.3f, forces %.3f; %d steps, %d "
-                "rejected, %d CG iterations, %d contacts\n",
+                "rejected (%d forced), %d CG iterations, %d contacts\n",
                 order[k] + 1, f.msTotal, f.msSolve, f.msCollide, f.msForces, f.steps, f.rejected,
-                f.cgIterations, f.contacts);
+                f.forcedRetries, f.cgIterations, f.contacts);
   }
   if (options.chart) {
     const ChartResult chart =

@@ -25,9 +25,10 @@ std::string sceneStem(const std::string& scene) {
 
 namespace {
 
-void applyConditions(const RunConditions& conditions, double& budgetMs,
+void applyConditions(const RunConditions& conditions, double& budgetMs, int& threads,
                      cloth::ClothMaterial& material) {
   if (conditions.budgetMs) budgetMs = *conditions.budgetMs;
+  if (conditions.threads) threads = *conditions.threads;
   if (conditions.maxStretch) material.maxStretch = *conditions.maxStretch;
   if (conditions.maxCompression) material.maxCompression = *conditions.maxCompression;
 }
@@ -42,13 +43,14 @@ LoadedScene loadScene(const std::string& scene, const samples::SceneOptions& opt
     if (options.frames > 0) loaded.look.frames = options.frames;
     if (options.framesPerSecond > 0.0) loaded.look.framesPerSecond = options.framesPerSecond;
     for (engine::ClothDescription& cloth : loaded.look.cloths)
-      applyConditions(conditions, cloth.solver.budgetMs, cloth.material);
+      applyConditions(conditions, cloth.solver.budgetMs, cloth.solver.threads, cloth.material);
     loaded.scene = engine::buildScene(loaded.look);
     loaded.fromFile = true;
   } else {
     const samples::BuiltInScene& builtIn = *samples::findBuiltInScene(scene);
     samples::SceneOptions built = options;
-    applyConditions(conditions, built.cloth.budget.budgetMs, built.cloth.material);
+    applyConditions(conditions, built.cloth.budget.budgetMs, built.cloth.threads,
+                    built.cloth.material);
     loaded.scene = builtIn.build(built);
     loaded.look.name = builtIn.name;
     loaded.look.camera = builtIn.camera;

@@ -106,6 +106,7 @@ bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
     options.cloth.solver.tolerance = paper.tolerance;
   } else if (flag == "--threads") {
     options.cloth.threads = arguments.wholeNumber(flag, 0, 256);
+    conditions.threads = options.cloth.threads;
   } else if (flag == "--warm-start") {
     options.cloth.solver.warmStart = true;
   } else if (flag == "--max-iterations") {

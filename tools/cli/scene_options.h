@@ -17,6 +17,7 @@ struct RunConditions {
   std::optional<double> budgetMs;      // CPU ms per frame for every cloth (0: none)
   std::optional<double> maxStretch;    // strain limiting's bounds for every cloth
   std::optional<double> maxCompression;
+  std::optional<int> threads;  // threads of a step for every cloth, scene files included
   std::vector<std::pair<int, double>> hitches;  // (frame, seconds): that frame lasts this long
 };
 

@@ -54,13 +54,15 @@ struct MultigridSettings {
   // Cycles on each coarse level per visit: 1 is a V-cycle, 2 a W-cycle (each coarse level is
   // solved twice as well, so the deep levels lose less of what the two-level method gains).
   int coarseVisits = 2;
-  // Coarse levels of fewer rows are visited once, except the first coarse level: one cycle
-  // nearly solves a level that small (its own coarse levels are smaller still), so a second
-  // visit costs more than it gains. Measured on hanging sheets, against revisiting every level
-  // (iterations over 15 solves; instructions per solve): 24x24 194 against 192 and 0.94x,
-  // 32x32 196 against 195 and 0.94x, 64x64 239 against 248 and 0.94x, 128x128 333 against 332;
-  // 16x16 (levels of 256, 64 and 16 rows) is unchanged by the exception (a V-cycle took 225).
-  Index revisitRows = 100;
+  // Coarse levels of fewer rows are visited once, except the first coarse level. Off (0: every
+  // coarse level is visited coarseVisits times): with small levels visited once, the scaled
+  // correction compounds over the levels in the smoothest mode (a uniform translation, which a
+  // pinned sheet does not have and a free one does), and at 32x32 the cycle was not positive
+  // definite on a free sheet: r . B r < 0 for its gravity residual, and a dropped sheet stayed
+  // in the air (the multigrid test's free-sheet section). Measured when it was on, on hanging
+  // sheets (iterations over 15 solves; instructions per solve, against revisiting every
+  // level): 24x24 194 against 192 and 0.94x, 64x64 239 against 248 and 0.94x.
+  Index revisitRows = 0;
 };
 
 class MultigridPreconditioner {
