@@ -117,6 +117,27 @@ TEST_CASE("drape: the tablecloth lands on the table and hangs over its edges", "
   CHECK(testing::maxSpeed(cloth) < 0.5);
 }
 
+TEST_CASE("drape: settled on its table, the tablecloth takes one step a frame", "[samples]") {
+  // At rest the table's corners carry the tension of two hanging sides on one cloth edge each.
+  // Obstacle-edge springs of 10 m/h^2 held that only on steps of 1/120 s, and every longer step
+  // let the corner through the cloth: 3 to 4 steps a frame, each frame with a crossing rejected.
+  // Stiff enough for the load they carried (contact.h, edgeSpringStiffness), one step does.
+  SampleRun run = loadSample("drape", 120);
+  for (int frame = 0; frame < 90; ++frame)
+    checkedFrame(run.scene, 0.1);
+  int steps = 0, crossings = 0, rejected = 0;
+  for (int frame = 90; frame < 120; ++frame) {
+    const cloth::FrameProfile profile = checkedFrame(run.scene, 0.1);
+    steps += profile.steps;
+    crossings += profile.crossingRejections;
+    rejected += profile.rejected;
+  }
+  CAPTURE(steps, crossings, rejected);
+  CHECK(crossings == 0);
+  CHECK(rejected == 0);
+  CHECK(steps == 30);
+}
+
 TEST_CASE("skirt: the skirt turns with the twisting hips and never passes through itself",
           "[samples]") {
   SampleRun run = loadSample("skirt", 60);

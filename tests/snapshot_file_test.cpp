@@ -106,7 +106,7 @@ TEST_CASE("a snapshot file whose lengths lie is refused even with a good checksu
           "[snapshot][file]") {
   // A payload whose first field, the scene name's length, claims 2^60 bytes; the checksum is
   // made to match, so only the reader's length checks stand between it and the end of the data.
-  std::vector<char> bytes = {'L', 'S', 'S', 'N', 'A', 'P', 1, 0};
+  std::vector<char> bytes = {'L', 'S', 'S', 'N', 'A', 'P', 2, 0};
   const auto append = [&bytes](std::uint64_t value) {
     bytes.resize(bytes.size() + sizeof value);
     std::memcpy(bytes.data() + bytes.size() - sizeof value, &value, sizeof value);
@@ -123,9 +123,9 @@ TEST_CASE("a snapshot file whose lengths lie is refused even with a good checksu
   std::filesystem::remove(text);
   requireRefused(scene, "/nonexistent/snapshot.lss", "cannot open");
   std::vector<char> newer = snapshotBytes(samples::buildHangingSheet(options(6)), 1);
-  newer[6] = 2;
+  newer[6] = 3;
   const auto future = writeFile("newer.lss", newer);
-  requireRefused(scene, future, "version 2, this program reads version 1");
+  requireRefused(scene, future, "version 3, this program reads version 2");
   std::filesystem::remove(future);
 }
 

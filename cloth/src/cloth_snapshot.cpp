@@ -49,6 +49,7 @@ std::string contactProblem(const ContactMemory& memory, Index particleCount) {
       {"the contact memory's sliding flags", static_cast<Eigen::Index>(memory.sliding.size())},
       {"the contact memory's normal forces",
        static_cast<Eigen::Index>(memory.lastNormalForce.size())},
+      {"the contact memory's edge loads", static_cast<Eigen::Index>(memory.edgeLoad.size())},
   };
   for (const auto& [what, size] : sizes) {
     if (size != perParticle)
@@ -112,6 +113,7 @@ ContactMemory ContactStage::memory() const {
   memory.wasContact = wasContact_;
   memory.sliding = sliding_;
   memory.lastNormalForce = lastNormalForce_;
+  memory.edgeLoad = edgeLoad_;
   memory.frictionDirection = frictionDirection_;
   memory.sideReference = sideReference_;
   memory.releasedList = releasedList_;
@@ -136,6 +138,7 @@ void ContactStage::restoreMemory(const ContactMemory& memory) {
   wasContact_ = memory.wasContact;
   sliding_ = memory.sliding;
   lastNormalForce_ = memory.lastNormalForce;
+  edgeLoad_ = memory.edgeLoad;
   frictionDirection_ = memory.frictionDirection;
   sideReference_ = memory.sideReference;
   releasedList_ = memory.releasedList;

@@ -1,5 +1,7 @@
 #include "largesteps/cloth/contact_response.h"
 
+#include <algorithm>
+
 namespace largesteps::cloth {
 
 namespace {
@@ -15,7 +17,8 @@ SpringCoefficients coefficientsOf(const ContactSpring& spring, const ContactSett
   const double scale = spring.obstacle >= 0 && !spring.pushesObstacle
                            ? settings.edgeSpringStiffness
                            : settings.springStiffness;
-  const double stiffness = spring.stiff ? scale * mass / (stepSize * stepSize) : 0.0;
+  const double stiffness =
+      spring.stiff ? std::max(scale * mass / (stepSize * stepSize), spring.loadStiffness) : 0.0;
   return {stiffness, settings.springDamping * mass / stepSize};
 }
 

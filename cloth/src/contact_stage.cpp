@@ -7,6 +7,10 @@ namespace largesteps::cloth {
 
 namespace {
 
+// An obstacle-edge spring gives way by at most this share of its rest gap (the obstacle's
+// thickness) under the load of the last step (see inputsFor).
+constexpr double kEdgeLoadGive = 0.5;
+
 // The gap y restores (see buildCorrection).
 double correctionTarget(const ContactSpring& spring) {
   return spring.obstacle >= 0 ? 0.0 : spring.rest;
@@ -24,6 +28,7 @@ void ContactStage::resize(Index particleCount) {
   nearObstacle_.assign(size, 0);
   wasContact_.assign(size, 0);
   lastNormalForce_.assign(size, 0.0);
+  edgeLoad_.assign(size, 0.0);
   sliding_.assign(size, 0);
   frictionDirection_.setZero(3 * particleCount);
   springCount_.assign(size, 0);
@@ -148,6 +153,16 @@ StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettin
   const double h = stepSize;
   collectContacts();
   springs_ = edgeSprings_;
+  for (ContactSpring& spring : springs_) {
+    // Stiff enough to hold the load of the last step with the edge half the thickness out, at
+    // any step size: the m/h^2 stiffness alone holds it only on small steps.
+    if (spring.pushesObstacle)
+      continue;
+    double load = 0.0;
+    for (int k = 0; k < spring.count; ++k)
+      load = std::max(load, edgeLoad_[spring.particles[k]]);
+    spring.loadStiffness = load / (kEdgeLoadGive * spring.rest);
+  }
   springs_.insert(springs_.end(), selfSprings_.begin(), selfSprings_.end());
   springs_.insert(springs_.end(), crossingSprings_.begin(), crossingSprings_.end());
 
@@ -302,10 +317,19 @@ void ContactStage::accept(const StepInputs& inputs, const ContactSettings& setti
     if (!wasContact_[p])
       sliding_[p] = 0;
   }
+  std::fill(edgeLoad_.begin(), edgeLoad_.end(), 0.0);
   if (obstacles_ != nullptr) {
-    for (const ContactSpring& spring : edgeSprings_) {
+    // springs_ begins with the attempt's edge springs, which carry their load stiffness.
+    for (std::size_t s = 0; s < edgeSprings_.size(); ++s) {
+      const ContactSpring& spring = springs_[s];
       const double force = springForceAtEnd(spring, settings, h, inputs.masses, start.positions,
                                             candidate.positions, candidate.velocities);
+      if (!spring.pushesObstacle) {
+        for (int k = 0; k < spring.count; ++k) {
+          double& load = edgeLoad_[spring.particles[k]];
+          load = std::max(load, force);
+        }
+      }
       Vector3 point = Vector3::Zero();
       for (int k = 0; k < spring.count; ++k)
         point += spring.weights[k] * particle(candidate.positions, spring.particles[k]);

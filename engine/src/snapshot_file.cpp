@@ -15,7 +15,8 @@ static_assert(std::endian::native == std::endian::little,
               "snapshot files hold little-endian values, written as they are in memory");
 
 constexpr char kMagic[6] = {'L', 'S', 'S', 'N', 'A', 'P'};
-constexpr std::uint16_t kVersion = 1;
+// 2: the contact memory holds the obstacle-edge springs' loads.
+constexpr std::uint16_t kVersion = 2;
 constexpr std::size_t kHeaderSize = sizeof kMagic + sizeof(std::uint16_t) + sizeof(std::uint64_t);
 constexpr std::size_t kChecksumSize = sizeof(std::uint64_t);
 
@@ -153,6 +154,7 @@ void writeCloth(Writer& out, const cloth::ClothSnapshot& snapshot) {
   out.list(contact.wasContact);
   out.list(contact.sliding);
   out.list(contact.lastNormalForce);
+  out.list(contact.edgeLoad);
   out.list(contact.frictionDirection);
   out.list(contact.sideReference);
   out.list(contact.releasedList);
@@ -181,6 +183,7 @@ void readCloth(Reader& in, cloth::ClothSnapshot& snapshot) {
   in.list(contact.wasContact, "the contact flags");
   in.list(contact.sliding, "the sliding flags");
   in.list(contact.lastNormalForce, "the normal forces");
+  in.list(contact.edgeLoad, "the edge loads");
   in.list(contact.frictionDirection, "the friction directions");
   in.list(contact.sideReference, "the side reference");
   in.list(contact.releasedList, "the released list");

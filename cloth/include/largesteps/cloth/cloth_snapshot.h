@@ -12,7 +12,8 @@
 //                   an anchor a game set by hand is known only here;
 //   ContactMemory   what the contact stage remembers between steps (contact_stage.h): the
 //                   release rule's flags, last step's contacts and their normal forces (the
-//                   friction bound), which contacts slide and the way friction pushed them, and
+//                   friction bound), the loads of the obstacle-edge springs (their next
+//                   stiffness), which contacts slide and the way friction pushed them, and
 //                   the positions before the last accepted step (which side of each other two
 //                   touching layers were on).
 // Not here, because nothing of them survives a frame: the stepper's stretch measures (taken
@@ -38,6 +39,7 @@ struct ContactMemory {
   std::vector<char> wasContact;         // (n) a contact in the last accepted step
   std::vector<char> sliding;            // (n) friction could not hold it: sliding
   std::vector<double> lastNormalForce;  // (n) N, of the last accepted step's contact
+  std::vector<double> edgeLoad;         // (n) N, the last step's largest obstacle-edge spring force
   Vector frictionDirection;             // (3n) unit, the way friction pushed a sliding particle
   Vector sideReference;                 // (3n) m, positions before the last accepted step
   std::vector<Index> releasedList;      // the particles flagged in `released`, in release order

@@ -49,6 +49,9 @@ struct ContactSpring {
   // false: damping only (a pair the continuous test caught crossing in a rejected attempt,
   // still farther apart than `rest`: only its approach is stopped).
   bool stiff = true;
+  // N/m: the least stiffness of an obstacle-edge spring, from the load its particles carried in
+  // the last accepted step (contact_stage.h); 0 for the others.
+  double loadStiffness = 0.0;
 };
 
 // Settings of the contact response; every one is reachable from ClothSettings.
@@ -71,6 +74,13 @@ struct ContactSettings {
   // share of weight (1 mm at 30 fps), within an obstacle's thickness. Not for bodies the cloth
   // pushes: a stiff spring's reaction, handed to a 1 kg box once a step, threw it out of the
   // hammock scene.
+  // That share is not what a rim carries: the cloth hanging over it pulls it in with its
+  // tension, and at a box's corner (the drape's table) the load of two hanging sides meets on
+  // one edge: 0.35 N there, 140 times the edge's weight at 48x48, more the finer the mesh (a
+  // point load against a mass that shrinks with the spacing squared). So a spring is also at
+  // least as stiff as the load its particles carried in the last step asks for to keep the edge
+  // half the thickness out (ContactSpring::loadStiffness); without that, 10 m/h^2 held it only
+  // at steps of 1/120 s, and the full step let the corner through (3 to 4 steps a frame at rest).
   double edgeSpringStiffness = 10.0;
   double springDamping = 10.0;
   // A contact is found when the particle is within this multiple of the obstacle's thickness,

@@ -14,7 +14,9 @@
 //            is halved like a step that stretched too far;
 //   accept   an accepted step: the constraint impulses decide which contacts pull (released
 //            next time), give the normal forces friction is bounded by, and go back to the
-//            obstacles as impulses (two-way coupling).
+//            obstacles as impulses (two-way coupling); the obstacle-edge springs' forces are
+//            the loads the next step's edge springs must hold (ContactSettings::
+//            edgeSpringStiffness).
 //
 // Friction is Coulomb's, with static friction exact: a sticking contact stays stuck while the
 // tangential impulse holding it is within mu times the normal impulse, and slides from the
@@ -84,6 +86,9 @@ class ContactStage {
   // Per particle.
   std::vector<char> userConstrained_, inContact_, released_, nearObstacle_, wasContact_;
   std::vector<double> lastNormalForce_;  // N, of the last accepted step's constraint
+  // N: the largest force an obstacle-edge spring on one of the particle's edges carried at the
+  // end of the last accepted step (what the next step's springs are made stiff enough to hold).
+  std::vector<double> edgeLoad_;
   std::vector<char> sliding_;
   Vector frictionDirection_;  // 3n: unit direction friction pushed a particle that began to slide
   std::vector<int> springCount_;
