@@ -50,3 +50,33 @@ TEST_CASE("a step with a failed solve is rejected, and at the floor the frame re
   CHECK(frame.smallestStep == Approx(1.0 / 30.0 / 8.0));
   CHECK(testing::firstCloth(scene).state().positions.allFinite());
 }
+
+TEST_CASE("a step whose strain limiting takes back a large stretch is not halved to the floor",
+          "[adaptive][strain limit]") {
+  // A cone in the middle of the hanging sheet stretches its triangles by about 30%, three times
+  // the material's bound: strain limiting takes that back on every attempt, whatever its size.
+  // The stretch change the stepper judges is the solve's, which shrinks with the step; measured
+  // after the limiter it stayed near 0.2 on every halving, and the frame went to the floor.
+  samples::SceneOptions options;
+  options.resolution = 24;
+  engine::Scene scene = samples::buildHangingSheet(options);
+  cloth::Cloth& sheet = testing::firstCloth(scene);
+  cloth::Vector& x = sheet.state().positions;
+  const cloth::Vector3 middle = 0.5 * (cloth::particle(x, 0) +
+                                       cloth::particle(x, sheet.asset().particleCount() - 1));
+  for (cloth::Index i = 0; i < sheet.asset().particleCount(); ++i) {
+    auto p = cloth::particle(x, i);
+    const double distance = (cloth::Vector3(p) - middle).norm();
+    if (distance < 0.25) p.y() += 0.2 * (1.0 - distance / 0.25);
+  }
+
+  const cloth::FrameProfile first = scene.loop->tick().components.front().profile;
+  CAPTURE(first.steps, first.rejected, first.stepsAtFloor, first.smallestStep,
+          first.strainBeforeLimitMax, first.maxStrain);
+  CHECK(first.strainLimitedSteps > 0);
+  CHECK(first.strainBeforeLimitMax > 0.2);
+  CHECK_FALSE(first.failed);
+  CHECK(first.stepsAtFloor == 0);
+  CHECK(first.steps <= 8);
+  CHECK(first.maxStrain <= 0.10 + 2e-3);
+}

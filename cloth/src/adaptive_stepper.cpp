@@ -174,12 +174,20 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
       }
     }
 
-    // Limit, then check.
+    // Measure, limit, then check.
     const bool finite = allFinite(candidate_);
     if (finite) {
-      limitStrain(attempt, inputs.constraints.size(), settings, h, step);
+      // The stretch change is what the solve did. Strain limiting's displacement is deliberate,
+      // like y, and it does not shrink with the step: where y lifts contacts out and stretches
+      // their triangles past the bound, the limiter takes that stretch back on every attempt,
+      // and measured after it the change stayed at 0.10 down to the smallest step (drape-sphere
+      // at 128x128 halved to the floor, 12.8 steps a frame).
       after_.measure(inputs.asset, candidate_.positions);
       step.maxStretchChange = after_.maxChangeFrom(*reference);
+      limitStrain(attempt, inputs.constraints.size(), settings, h, step);
+      // What is kept, for the strain limit and the next step's reference.
+      if (step.strainLimited)
+        after_.measure(inputs.asset, candidate_.positions);
     }
     const bool atFloor = h <= floor * (1.0 + 1e-12);
     if (!finite || !allFinite(candidate_)) {

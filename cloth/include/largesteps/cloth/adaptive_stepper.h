@@ -22,9 +22,12 @@
 // An attempt, stage by stage:
 //   plan      the frame budget (frame_budget.h), if any, sets the step size and the solve's
 //             iteration allowance;
-//   solve     the integrator's step (forces, assembly, solve, integrate);
+//   solve     the integrator's step (forces, assembly, solve, integrate), and the stretch
+//             change it made (from x0, or from x0 + y with contacts);
 //   limit     strain limiting takes every triangle's stretch back to the material's bound
-//             (strain_limiter.h), before any check, so the checks see what would be kept;
+//             (strain_limiter.h), before the other checks, so they see what would be kept; its
+//             displacement, like y, is deliberate and not part of the stretch change, which
+//             must shrink with the step for halving to help;
 //   check     finite, within strainLimit, solved, the stretch change, then contact;
 //   decide    accept, solve again with new contacts, or halve; a step that failed only the
 //             stretch-change check is kept instead of halved when the budget cannot pay for
