@@ -173,6 +173,7 @@ TEST_CASE("cape: a 250 ms frame on a 1 ms budget takes a few large steps and lea
     cloth::Cloth& cape = testing::firstCloth(run.scene);
     cape.setBudgetClock(&clock);
     cloth::FrameProfile hitch;
+    int deferred = 0;
     for (int frame = 1; frame <= frames; ++frame) {
       INFO("frame " << frame);
       const cloth::FrameProfile profile =
@@ -180,8 +181,14 @@ TEST_CASE("cape: a 250 ms frame on a 1 ms budget takes a few large steps and lea
                 : run.scene.loop->tick().components.front().profile;
       if (check) CHECK(attachmentError(run.scene) < 1e-9);
       if (frame == hitchFrame) hitch = profile;
+      deferred += profile.contactSolvesRefused;
     }
     CHECK(run.scene.loop->frameLength(hitchFrame) == 0.25);
+    // Without a budget every new contact is solved again; with one that cannot pay for it,
+    // contacts that stayed outside the body are held from the next step (and checkedFrame
+    // saw nothing inside the body).
+    CAPTURE(budgetMs);
+    CHECK((deferred > 0) == (budgetMs > 0.0));
     return hitch;
   };
   const cloth::FrameProfile alone = hitchFrameOf(0.0, false), kept = hitchFrameOf(1.0, true);

@@ -228,7 +228,13 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
       ContactStage::Outcome outcome = ContactStage::Outcome::Clear;
       {
         StageTimer timer(step.msCollide);
-        outcome = contacts->check(inputs, *contactSettings, state, candidate_, h, contactRound);
+        // A budget that cannot pay for this step again takes the cheaper fix for particles
+        // that only entered an obstacle's margin (contact_stage.h).
+        const bool tight = budget != nullptr && settings.adaptive &&
+                           !budget->affords(budgetSettings, remaining, h);
+        outcome = contacts->check(inputs, *contactSettings, state, candidate_, h, contactRound,
+                                  tight);
+        step.contactsDeferred = contacts->deferredCount();
       }
       if (outcome == ContactStage::Outcome::NewContacts) {
         // Same size again, now holding the particles that would have entered an obstacle.

@@ -225,8 +225,9 @@ StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettin
 ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
                                           const ContactSettings& settings,
                                           const ClothState& start, const ClothState& candidate,
-                                          double stepSize, int round) {
+                                          double stepSize, int round, bool deferIfOutside) {
   Outcome outcome = Outcome::Clear;
+  deferred_ = 0;
   if (obstacles_ != nullptr) {
     entering_.clear();
     const int edgesThrough =
@@ -237,9 +238,16 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
     // this one (such particles caused most of the fold scene's re-solves, and one in ten
     // steps of a drape). Not on a body the cloth pushes: there the re-solve carries the load
     // that keeps the explicit coupling calm (the hammock's box was thrown without it).
+    // Under a budget that cannot pay for the re-solve, the same goes for any particle that
+    // entered the margin and stayed outside the shape.
     std::erase_if(entering_, [&](const ObstacleContact& contact) {
-      if (!released_[contact.particle] || contact.endDistance < 0.0 || contact.pushesObstacle)
+      if (contact.endDistance < 0.0 || contact.pushesObstacle)
         return false;
+      if (!released_[contact.particle]) {
+        if (!deferIfOutside)
+          return false;
+        ++deferred_;
+      }
       unreleased_.push_back(contact.particle);
       return true;
     });

@@ -30,6 +30,7 @@ void FrameProfile::add(const StepProfile& step) {
       }
       if (step.verdict == StepVerdict::AcceptedForBudget || step.widened)
         ++subdivisionsRefused;
+      contactSolvesRefused += step.contactsDeferred > 0 ? 1 : 0;
       break;
     case StepVerdict::RejectedStretch:
       ++rejected;

@@ -94,7 +94,7 @@ Figures figuresOf(const Trace& run, const Trace* reference, int firstFrame = 1) 
     ++f.counted;
     f.over += p.overBudget ? 1 : 0;
     f.solveErrorMax = std::max(f.solveErrorMax, p.solveErrorMax);
-    f.refused += p.subdivisionsRefused;
+    f.refused += p.subdivisionsRefused + p.contactSolvesRefused;  // both the budget's refusals
     if (reference != nullptr && k < reference->positions.size()) {
       const cloth::Vector& a = run.positions[k];
       const cloth::Vector& b = reference->positions[k];

@@ -54,8 +54,14 @@ class ContactStage {
   void detect(const StepInputs& inputs, const ContactSettings& settings, const ClothState& state);
   StepInputs inputsFor(const StepInputs& inputs, const ContactSettings& settings,
                        const ClothState& state, double stepSize);
+  // `deferIfOutside`: the frame budget cannot pay for another solve, so particles that entered
+  // an obstacle's margin but stayed outside its shape (nothing inside it, nothing through it)
+  // are held from the next step instead of solving this one again, as released particles that
+  // come back always are; deferredCount() says how many the last check deferred.
   Outcome check(const StepInputs& inputs, const ContactSettings& settings, const ClothState& start,
-                const ClothState& candidate, double stepSize, int round);
+                const ClothState& candidate, double stepSize, int round,
+                bool deferIfOutside = false);
+  int deferredCount() const { return deferred_; }
   // Forgets what was found for the attempt's size (contacts forced by check); call when the
   // step size changes.
   void discardAttempt() { forced_.clear(); }
@@ -100,6 +106,7 @@ class ContactStage {
   std::vector<ContactSpring> edgeSprings_, selfSprings_;
   std::vector<std::pair<Index, Index>> trianglePairs_;
   std::vector<Index> releasedList_, lastContacts_, previousContacts_;
+  int deferred_ = 0;
   std::vector<Index> unreleased_;  // released particles check() saw come back, held from next step
   // Added by check for the retries of the same step.
   std::vector<ObstacleContact> forced_, entering_;

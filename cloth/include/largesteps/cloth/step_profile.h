@@ -44,6 +44,9 @@ struct StepProfile {
   bool strainLimited = false;
   // The candidate is within the material's strain bounds (or strain limiting is off).
   bool withinBounds = true;
+  // Particles that entered an obstacle's margin (outside its shape) and were held from the
+  // next step instead of solving this one again, because the budget could not pay for it.
+  int contactsDeferred = 0;
   double maxStretchChange = 0.0;  // largest | |w|new - |w|old | over triangles and directions
   StepVerdict verdict = StepVerdict::Accepted;
 };
@@ -83,6 +86,9 @@ struct FrameProfile {
   // a failed solve, particles entering an obstacle, a crossing, a strain that limiting could
   // not bring within the material's bounds): the reasons a budgeted frame may go over.
   int forcedRetries = 0;
+  // Accepted steps whose new contacts were held from the next step instead of solved again
+  // (contact_stage.h, check's deferIfOutside): the budget's cheaper fix in place of a re-solve.
+  int contactSolvesRefused = 0;
 
   void add(const StepProfile& step);
 };
