@@ -83,6 +83,7 @@ TEST_CASE("a budget several times below the unbudgeted cost is kept on every fra
   CAPTURE(median, sorted.back(), budget);
   CHECK(sorted[frames / 4] > 2.0 * budget);
   CHECK(median > 3.0 * budget);
+  for (const cloth::FrameProfile& frame : free.frames) CHECK(frame.iterationCap == 0);
 
   const BudgetedRun kept = runSheet(budget, frames, 32, 1, stiffness);
   int over = 0, overWithoutReason = 0, looser = 0, refused = 0;
@@ -92,6 +93,8 @@ TEST_CASE("a budget several times below the unbudgeted cost is kept on every fra
             frame.solveErrorMax, frame.subdivisionsRefused);
     CHECK_FALSE(frame.failed);
     CHECK(frame.budgetMs == budget);
+    // Every solve after the first frame had its iterations capped, at no fewer than the minimum.
+    CHECK(frame.iterationCap >= cloth::BudgetSettings{}.minimumIterations);
     CHECK(frame.overBudget == (frame.budgetMsUsed > budget * (1.0 + 1e-9)));
     if (frame.overBudget) {
       ++over;

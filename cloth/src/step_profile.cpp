@@ -14,6 +14,9 @@ void FrameProfile::add(const StepProfile& step) {
   if (step.verdict == StepVerdict::RejectedCrossing)
     ++crossingRejections;
   cgIterations += step.cgIterations;
+  if (step.budgetIterations > 0)
+    iterationCap = iterationCap == 0 ? step.budgetIterations
+                                     : std::min(iterationCap, step.budgetIterations);
   cgResidualMax = std::max(cgResidualMax, step.cgResidual);
   switch (step.verdict) {
     case StepVerdict::AcceptedAtFloor:

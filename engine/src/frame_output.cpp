@@ -11,7 +11,7 @@ StatsWriter::StatsWriter(const std::filesystem::path& path) : path_(path), file_
            "smallest_step,max_strain,over_budget,ms_step,ms_wall,ms_forces,ms_assembly,ms_solve,"
            "ms_integrate,ms_collide,contacts,self_contacts,edge_contacts,crossing_rejections,"
            "penetrations,ms_render,ms_limit,strain_before_limit,budget_ms,budget_ms_used,"
-           "solve_error_max,subdivisions_refused,forced_retries,contact_solves_refused\n";
+           "solve_error_max,subdivisions_refused,forced_retries,contact_solves_refused,iteration_cap\n";
 }
 
 void StatsWriter::write(const FrameRecord& record, double msRender) {
@@ -21,14 +21,14 @@ void StatsWriter::write(const FrameRecord& record, double msRender) {
   char line[768];
   std::snprintf(line, sizeof line,
                 "%d,%.6f,%d,%d,%d,%d,%d,%.3e,%.6e,%.6e,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%d,%d,"
-                "%d,%d,%.3f,%.3f,%.6e,%.3f,%.3f,%.3e,%d,%d,%d\n",
+                "%d,%d,%.3f,%.3f,%.6e,%.3f,%.3f,%.3e,%d,%d,%d,%d\n",
                 record.frame, record.time, p.steps, p.rejected, p.stepsAtFloor, p.failed ? 1 : 0,
                 p.cgIterations, p.cgResidualMax, p.smallestStep, p.maxStrain,
                 first.overBudget ? 1 : 0, p.cpuMsTotal, p.msTotal, p.msForces, p.msAssembly, p.msSolve,
                 p.msIntegrate, p.msCollide, p.contacts, p.selfContacts, p.edgeContacts,
                 p.crossingRejections, p.penetrations, msRender, p.msLimit, p.strainBeforeLimitMax,
                 p.budgetMs, p.budgetMsUsed, p.solveErrorMax, p.subdivisionsRefused,
-                p.forcedRetries, p.contactSolvesRefused);
+                p.forcedRetries, p.contactSolvesRefused, p.iterationCap);
   file_ << line;
   file_.flush();  // a run stopped part-way still leaves every finished frame on disk
   if (!file_) throw std::runtime_error("cannot write " + path_.string());

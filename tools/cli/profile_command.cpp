@@ -95,7 +95,7 @@ int profileCommand(const std::vector<std::string>& list) {
       contacts{"contacts", {}}, springs{"cloth springs", {}};
   // What the budget traded and what forced it over (frame_budget.h, step_profile.h).
   Series solveError{"solve error", {}}, refused{"subdiv. refused", {}},
-      forced{"forced retries", {}}, resolves{"re-solves refused", {}}, strainBefore{"strain pre-limit", {}};
+      forced{"forced retries", {}}, resolves{"re-solves refused", {}}, cap{"iteration cap", {}}, strainBefore{"strain pre-limit", {}};
   for (const cloth::FrameProfile& f : frames) {
     cpu.values.push_back(f.cpuMsTotal);
     wall.values.push_back(f.msTotal);
@@ -116,6 +116,7 @@ int profileCommand(const std::vector<std::string>& list) {
     refused.values.push_back(f.subdivisionsRefused);
     forced.values.push_back(f.forcedRetries);
     resolves.values.push_back(f.contactSolvesRefused);
+    cap.values.push_back(f.iterationCap);
     strainBefore.values.push_back(f.strainBeforeLimitMax);
   }
   const cloth::Cloth& cloth = scene.loop->components().front()->cloth();
@@ -133,7 +134,7 @@ int profileCommand(const std::vector<std::string>& list) {
     printSeries(*series, statistics.msWallTotal, true);
   std::printf("  %-16s %9s %9s %9s %9s\n", "per frame", "median", "p95", "p99", "max");
   for (const Series* series :
-       {&steps, &rejected, &iterations, &contacts, &springs, &refused, &resolves, &forced})
+       {&steps, &rejected, &iterations, &contacts, &springs, &cap, &refused, &resolves, &forced})
     printSeries(*series, 0.0, false);
   for (const Series* series : {&strainBefore, &solveError})
     printSeries(*series, -1.0, false);

@@ -89,6 +89,8 @@ struct FrameProfile {
   // Accepted steps whose new contacts were held from the next step instead of solved again
   // (contact_stage.h, check's deferIfOutside): the budget's cheaper fix in place of a re-solve.
   int contactSolvesRefused = 0;
+  // The tightest iteration cap the budget gave any of the frame's solves (0: none capped).
+  int iterationCap = 0;
 
   void add(const StepProfile& step);
 };
