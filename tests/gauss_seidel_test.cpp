@@ -42,24 +42,8 @@ TestLevel makeLevel(double springFactor, unsigned seed) {
   const std::vector<Index> order = colourOrder(*asset->pattern(), level.colourStart);
   matrix = BlockSparseMatrix(std::make_shared<const BlockSparsityPattern>(
       renumber(*asset->pattern(), order, positionOf, sourceSlot)));
-  const BlockSparsityPattern& pattern = matrix.pattern();
   std::mt19937 generator(seed);
-  for (Index i = 0; i < pattern.rows; ++i) {
-    for (Index slot = pattern.rowStart[i]; slot < pattern.rowStart[i + 1]; ++slot) {
-      const Index j = pattern.columns[slot];
-      if (j == i)
-        matrix.block(slot) += 0.01 * Matrix3::Identity();
-      if (j <= i)
-        continue;
-      const Vector3 normal = randomUnitVector(generator);
-      const Matrix3 coupling =
-          largesteps::testing::uniform(generator, 0.5, 2.0) * normal * normal.transpose();
-      matrix.addExtraBlock(i, i, coupling);  // in the pattern: added to its slots
-      matrix.addExtraBlock(j, j, coupling);
-      matrix.addExtraBlock(i, j, -coupling);
-      matrix.addExtraBlock(j, i, -coupling);
-    }
-  }
+  largesteps::testing::fillRandomLaplacian(matrix, generator);
   REQUIRE(matrix.extraBlocks().empty());
   if (springFactor > 0.0) {
     addContactSprings(matrix, springFactor, {}, 20, generator);

@@ -305,23 +305,7 @@ TEST_CASE("the multigrid cycle gives the same bits on one thread and on two", "[
   // Bit-identity needs no physical system, only a positive definite one of the pattern: a
   // graph Laplacian of random rank-one couplings on every pattern entry, plus a small mass.
   BlockSparseMatrix matrix(asset->pattern());
-  const BlockSparsityPattern& pattern = matrix.pattern();
-  for (Index i = 0; i < pattern.rows; ++i) {
-    for (Index slot = pattern.rowStart[i]; slot < pattern.rowStart[i + 1]; ++slot) {
-      const Index j = pattern.columns[slot];
-      if (j == i)
-        matrix.block(slot) += 0.01 * Matrix3::Identity();
-      if (j <= i)
-        continue;
-      const Vector3 normal = randomUnitVector(generator);
-      const Matrix3 coupling =
-          largesteps::testing::uniform(generator, 0.5, 2.0) * normal * normal.transpose();
-      matrix.addExtraBlock(i, i, coupling);  // all in the pattern: accumulated into its slots
-      matrix.addExtraBlock(j, j, coupling);
-      matrix.addExtraBlock(i, j, -coupling);
-      matrix.addExtraBlock(j, i, -coupling);
-    }
-  }
+  largesteps::testing::fillRandomLaplacian(matrix, generator);
   REQUIRE(matrix.extraBlocks().empty());
   addContactSprings(matrix, 10.0, {}, 20, generator);
   ParticleFilter filter;

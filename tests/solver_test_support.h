@@ -99,6 +99,28 @@ inline double constraintViolation(const ConstrainedSystem& system,
   return worst;
 }
 
+// A positive definite matrix of the pattern with no physics in it: a graph Laplacian of random
+// rank-one couplings k n n^T (k in [0.5, 2]) on every pattern entry, plus 0.01 I on the
+// diagonal. Enough for tests of bit-identity and of the smoother's arithmetic.
+inline void fillRandomLaplacian(cloth::BlockSparseMatrix& matrix, std::mt19937& generator) {
+  const cloth::BlockSparsityPattern& pattern = matrix.pattern();
+  for (cloth::Index i = 0; i < pattern.rows; ++i) {
+    for (cloth::Index slot = pattern.rowStart[i]; slot < pattern.rowStart[i + 1]; ++slot) {
+      const cloth::Index j = pattern.columns[slot];
+      if (j == i)
+        matrix.block(slot) += 0.01 * cloth::Matrix3::Identity();
+      if (j <= i)
+        continue;
+      const cloth::Vector3 normal = randomUnitVector(generator);
+      const cloth::Matrix3 coupling = uniform(generator, 0.5, 2.0) * normal * normal.transpose();
+      matrix.addExtraBlock(i, i, coupling);  // all in the pattern: accumulated into its slots
+      matrix.addExtraBlock(j, j, coupling);
+      matrix.addExtraBlock(i, j, -coupling);
+      matrix.addExtraBlock(j, i, -coupling);
+    }
+  }
+}
+
 // Off-pattern symmetric springs k n n^T between the given pairs and `randomCount` random pairs
 // of particles that share no element, with k a multiple of A's largest diagonal entry.
 inline void addContactSprings(cloth::BlockSparseMatrix& matrix, double stiffnessFactor,
