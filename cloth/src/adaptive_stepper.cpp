@@ -222,9 +222,7 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
       else
         ++frame.forcedRetries;
     }
-    const bool kept = step.verdict == StepVerdict::Accepted ||
-                      step.verdict == StepVerdict::AcceptedForBudget;
-    if (contacts != nullptr && kept) {
+    if (contacts != nullptr && keptByChecks(step.verdict)) {
       ContactStage::Outcome outcome = ContactStage::Outcome::Clear;
       {
         StageTimer timer(step.msCollide);
@@ -252,12 +250,11 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
       budget->attempted(step.cgIterations);
 
     // Decide.
-    const bool accepted = step.verdict == StepVerdict::Accepted ||
-                          step.verdict == StepVerdict::AcceptedForBudget;
+    const bool accepted = keptByChecks(step.verdict);
     if (!accepted && !atFloor && settings.adaptive) {
       frame.add(step);
       widestStep = std::max(h / 2.0, floor);
-      state.nextStepSize = std::max(h / 2.0, floor);
+      state.nextStepSize = widestStep;
       state.goodStepsInARow = 0;
       contactRound = 0;
       if (contacts != nullptr)

@@ -84,11 +84,11 @@ AttemptAllowance FrameBudget::allowance(const BudgetSettings& settings, double r
     return allowance;
   }
   const double left = settings.budgetMs - elapsedMs();
-  const double typical = std::max(model_.predict(model_.typicalIterations()), 1e-9);
+  const double typical = std::max(typicalCostMs(), 1e-9);
   // Steps the stepper's size needs to finish the frame, and steps the budget can pay for at
   // the usual cost; at least the steps of the largest size (one frame) allowed.
-  const double wanted = std::ceil(remaining / stepSize * (1.0 - 1e-9));
-  const double fewest = std::ceil(remaining / maxStep * (1.0 - 1e-9));
+  const double wanted = stepsToCover(remaining, stepSize);
+  const double fewest = stepsToCover(remaining, maxStep);
   const double affordable = std::max(fewest, std::floor(left / typical));
   double steps = wanted;
   if (wanted > affordable) {
@@ -108,9 +108,7 @@ AttemptAllowance FrameBudget::allowance(const BudgetSettings& settings, double r
 bool FrameBudget::affords(const BudgetSettings& settings, double remaining, double stepSize) {
   if (!(settings.budgetMs > 0.0) || !model_.trained())
     return true;
-  const double left = settings.budgetMs - elapsedMs();
-  const double steps = std::ceil(remaining / stepSize * (1.0 - 1e-9));
-  return steps * model_.predict(model_.typicalIterations()) <= left;
+  return stepsToCover(remaining, stepSize) * typicalCostMs() <= settings.budgetMs - elapsedMs();
 }
 
 }  // namespace largesteps::cloth

@@ -23,6 +23,7 @@
 // that charges a fixed cost per attempt and per CG iteration, under which a budgeted run is
 // reproducible bit for bit (tests, and runs a user wants to repeat exactly).
 
+#include <cmath>
 #include <memory>
 
 namespace largesteps::cloth {
@@ -115,11 +116,14 @@ class FrameBudget {
   // (asked before halving a step that failed only its stretch check).
   bool affords(const BudgetSettings& settings, double remaining, double stepSize);
 
-  const StepCostModel& model() const { return model_; }
-  void setModel(const StepCostModel& model) { model_ = model; }
-
  private:
   double now();
+  // Steps of `stepSize` that cover `remaining` s (the last may be shorter).
+  static double stepsToCover(double remaining, double stepSize) {
+    return std::ceil(remaining / stepSize * (1.0 - 1e-9));
+  }
+  // What an attempt of the usual iteration count costs, ms.
+  double typicalCostMs() const { return model_.predict(model_.typicalIterations()); }
 
   BudgetClock* clock_ = nullptr;
   ThreadCpuClock cpuClock_;

@@ -19,6 +19,11 @@ enum class StepVerdict {
   AcceptedForBudget,
 };
 
+// A step the stepper keeps on its own terms (not one it took only because it was at the floor).
+inline bool keptByChecks(StepVerdict verdict) {
+  return verdict == StepVerdict::Accepted || verdict == StepVerdict::AcceptedForBudget;
+}
+
 struct StepProfile {
   double stepSize = 0.0;     // s
   double msForces = 0.0;     // element forces and Jacobians
