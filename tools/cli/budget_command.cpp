@@ -168,11 +168,13 @@ int budgetCommand(const std::vector<std::string>& list) {
               "median", "p99", "max", "over", "kept", "strain", "pen", "failed", "steps/f",
               "solve err", "refused", "rms mean", "rms max");
   bool sound = true;
+  Figures capeFree;  // the first case's reference: the unbudgeted cape of the targets below
   for (const BudgetCase& c : cases) {
     const Trace free = runTrace(c, 0.0, options.frames);
     const Trace kept = runTrace(c, c.budgetMs, options.frames);
     const Figures reference = figuresOf(free, nullptr);
     const Figures budgeted = figuresOf(kept, &free);
+    if (&c == &cases.front()) capeFree = reference;
     printRow(c.name, 0.0, reference);
     printRow(c.name, c.budgetMs, budgeted);
     json["cases"].push_back(toJson(c.name, 0.0, reference));
@@ -204,8 +206,7 @@ int budgetCommand(const std::vector<std::string>& list) {
     sound = sound && !h.failed && rest.failed == 0 && rest.penetrations == 0;
   }
 
-  // Unbudgeted costs and step counts.
-  const Figures capeFree = figuresOf(runTrace(cape, 0.0, options.frames), nullptr);
+  // Unbudgeted costs and step counts (the cape's from its reference run above).
   const Figures sheet = figuresOf(runTrace({"hanging 32", "hanging-sheet", 32, 0.0}, 0.0, options.frames), nullptr);
   const Trace sphere = runTrace({"drape-sphere 128", "drape-sphere", 128, 0.0}, 0.0, 60);
   const Trace drape = runTrace({"drape", samplesDirectory + "drape/drape.json", 0, 0.0}, 0.0, 0);
