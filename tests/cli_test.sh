@@ -41,6 +41,11 @@ expect_usage_error "--preconditioner needs a value" run hanging-sheet --precondi
 expect_usage_error "--paper-solver is not a bench flag" bench --paper-solver
 expect_usage_error "--strain-bound expects a number" bench --strain-bound -1
 expect_usage_error "unknown argument '--threads'" tolerance --threads 2
+expect_usage_error "--work-clock expects A:I" run hanging-sheet --work-clock 0.5
+expect_usage_error "--work-clock expects A:I" run hanging-sheet --work-clock 0:0
+expect_usage_error "--work-clock expects A:I" profile hanging-sheet --work-clock -1:0.1
+expect_usage_error "--work-clock expects A:I" budget --work-clock 0.5:0.1x
+expect_usage_error "--work-clock is not a bench flag" bench --work-clock 0.5:0.1
 
 # The tolerance study prints one row per solver setting and resolution (5 multigrid, 2 paper).
 if ! "$program" tolerance --res 6 --frames 4 >"$work/tolerance" 2>"$work/err" ||

@@ -153,6 +153,33 @@ TEST_CASE("skirt: the skirt turns with the twisting hips and never passes throug
   CHECK(lowestHeight(testing::firstCloth(run.scene)) > 0.2);  // the hem clears the ground
 }
 
+TEST_CASE("cape: on a 1 ms budget, particles the legs push inside are put back instead of "
+          "solved again, and the budget holds on all but a few frames",
+          "[samples][budget]") {
+  // Under the work clock (0.5 ms an attempt, 0.1 ms a CG iteration) one step of four iterations
+  // fills the budget, so a leg that sweeps particles into itself leaves no time for a re-solve:
+  // the particles are put back at the leg's surface and held (ContactStage::holdInside), and
+  // the frame stays within budget. Nothing may be given up for it: no particle inside the
+  // character, strain within the 10% bound, the pins exact. Solving again instead, 9 of the
+  // 209 frames after the first went over (2 with the fix).
+  const int frames = 210;
+  SampleRun run = loadSample("cape", frames);
+  for (engine::ClothDescription& cloth : run.description.cloths) cloth.solver.budgetMs = 1.0;
+  run.scene = engine::buildScene(run.description);
+  cloth::WorkClock clock(0.5, 0.1);
+  testing::firstCloth(run.scene).setBudgetClock(&clock);
+  int over = 0, putBack = 0;
+  for (int frame = 1; frame <= frames; ++frame) {
+    const cloth::FrameProfile profile = checkedFrame(run.scene, 0.1 + 2e-3);
+    CHECK(attachmentError(run.scene) < 1e-9);
+    if (frame > 1 && profile.overBudget) ++over;
+    putBack += profile.particlesPutBack;
+  }
+  CAPTURE(over, putBack);
+  CHECK(putBack > 0);
+  CHECK(over <= frames / 33);  // 3%: the issue asks 1% of a real clock, the bench reports it
+}
+
 TEST_CASE("cape: a 250 ms frame on a 1 ms budget takes a few large steps and leaves the cape "
           "sound",
           "[samples][budget]") {

@@ -77,20 +77,54 @@ FrameProfile AdaptiveStepper::advance(Integrator& integrator, const StepInputs& 
   return frame;
 }
 
-void AdaptiveStepper::limitStrain(const StepInputs& attempt, std::size_t userConstraints,
-                                  const StepperSettings& settings, double h, StepProfile& step) {
+void AdaptiveStepper::limitStrain(const StepInputs& attempt,
+                                  const std::vector<ParticleConstraint>& constraints,
+                                  std::size_t userConstraints, const StepperSettings& settings,
+                                  double h, StepProfile& step) {
   if (!attempt.strainBounds.active())
     return;
   StageTimer timer(step.msLimit);
   // The contact stage puts the contacts' constraints after the user's (contact_stage.h).
   const StrainLimitResult result = limiter_.apply(
-      attempt.asset, attempt.masses, attempt.constraints, userConstraints, attempt.strainBounds,
+      attempt.asset, attempt.masses, constraints, userConstraints, attempt.strainBounds,
       settings.strainLimiting, attempt.forces.stretch.restU, attempt.forces.stretch.restV, h,
       candidate_);
-  step.strainBeforeLimit = result.strainBefore;
+  step.strainBeforeLimit = std::max(step.strainBeforeLimit, result.strainBefore);
   step.limitSweeps = result.sweeps;
   step.strainLimited = result.sweeps > 0 && !result.reverted;
   step.withinBounds = !result.reverted;
+}
+
+ContactStage::Outcome AdaptiveStepper::holdInside(
+    ContactStage& contacts, const StepInputs& attempt, std::size_t userConstraints,
+    const ContactSettings& contactSettings, const StepperSettings& settings,
+    const ClothState& start, double h, int round, StepProfile& step) {
+  held_ = attempt.constraints;
+  int count = 0;
+  {
+    StageTimer timer(step.msCollide);
+    count = contacts.holdInside(candidate_, held_);
+  }
+  // Putting particles back stretches their triangles; the limiter takes that back, holding
+  // them out of the obstacle as it holds the attempt's contacts.
+  limitStrain(attempt, held_, userConstraints, settings, h, step);
+  after_.measure(attempt.asset, candidate_.positions);
+  if (!step.withinBounds || after_.maxStrain > settings.strainLimit)
+    return contacts.solveAgainWithEntering(contactSettings, round);
+  ContactStage::Outcome outcome = ContactStage::Outcome::Clear;
+  {
+    StageTimer timer(step.msCollide);
+    outcome = contacts.check(attempt, contactSettings, start, candidate_, h, round, true);
+    step.contactsDeferred = contacts.deferredCount();
+  }
+  if (outcome == ContactStage::Outcome::Clear) {
+    step.contactsHeld = count;
+    return outcome;
+  }
+  // Still inside, or an edge through the obstacle: solved again with them, as without a budget.
+  if (outcome != ContactStage::Outcome::NewContacts)
+    return contacts.solveAgainWithEntering(contactSettings, round);
+  return outcome;
 }
 
 void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& inputs,
@@ -168,6 +202,8 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     }();
     step.msCollide += inputsMs;
     integrator.step(attempt, state, h, candidate_, step);
+    if (budget != nullptr)
+      budget->solved(step.cgIterations);
     if (contacts != nullptr && attempt.positionCorrection.squaredNorm() > 0.0) {
       // The position correction y is a deliberate displacement (contacts put back at the
       // thickness, close pairs pushed apart), not a sign of instability, and it does not shrink
@@ -192,7 +228,7 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
       // at 128x128 halved to the floor, 12.8 steps a frame).
       after_.measure(inputs.asset, candidate_.positions);
       step.maxStretchChange = after_.maxChangeFrom(*reference);
-      limitStrain(attempt, inputs.constraints.size(), settings, h, step);
+      limitStrain(attempt, attempt.constraints, inputs.constraints.size(), settings, h, step);
       // What is kept, for the strain limit and the next step's reference.
       if (step.strainLimited)
         after_.measure(inputs.asset, candidate_.positions);
@@ -226,20 +262,24 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
       ContactStage::Outcome outcome = ContactStage::Outcome::Clear;
       {
         StageTimer timer(step.msCollide);
-        // A budget that cannot pay for this step again takes the cheaper fix for particles
-        // that only entered an obstacle's margin (contact_stage.h).
+        // A budget that cannot pay for this step again takes the cheaper fixes: particles that
+        // only entered an obstacle's margin are held from the next step, and those that ended
+        // shallowly inside are put back and held (contact_stage.h).
         const bool tight = budget != nullptr && settings.adaptive &&
                            !budget->affords(budgetSettings, remaining, h);
         outcome = contacts->check(inputs, *contactSettings, state, candidate_, h, contactRound,
                                   tight);
         step.contactsDeferred = contacts->deferredCount();
       }
+      if (outcome == ContactStage::Outcome::Inside)
+        outcome = holdInside(*contacts, attempt, inputs.constraints.size(), *contactSettings,
+                             settings, state, h, contactRound, step);
       if (outcome == ContactStage::Outcome::NewContacts) {
         // Same size again, now holding the particles that would have entered an obstacle.
         step.verdict = StepVerdict::RejectedNewContacts;
         frame.add(step);
         if (budget != nullptr)
-          budget->attempted(step.cgIterations);
+          budget->attempted();
         ++contactRound;
         continue;
       }
@@ -247,7 +287,7 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
         step.verdict = StepVerdict::RejectedCrossing;
     }
     if (budget != nullptr)
-      budget->attempted(step.cgIterations);
+      budget->attempted();
 
     // Decide.
     const bool accepted = keptByChecks(step.verdict);

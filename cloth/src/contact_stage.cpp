@@ -6,6 +6,11 @@
 namespace largesteps::cloth {
 
 namespace {
+// Where holdInside puts a particle back, as a fraction of the obstacle's thickness: near the
+// margin's edge, so that the cloth's edges between such particles clear a curved surface
+// (on a 6 cm leg an edge of 4 cm sags 3.4 mm towards it), and still within the margin, so that
+// the particle is held from the next step.
+constexpr double kHeldDepth = 0.9;
 
 // An obstacle-edge spring gives way by at most this share of its rest gap (the obstacle's
 // thickness) under the load of the last step (see inputsFor).
@@ -83,6 +88,7 @@ void ContactStage::detect(const StepInputs& inputs, const ContactSettings& setti
   }
   forced_.clear();
   unreleased_.clear();
+  heldInside_.clear();
   crossingSprings_.clear();
 }
 
@@ -251,11 +257,18 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
       unreleased_.push_back(contact.particle);
       return true;
     });
-    if (!entering_.empty() && round < settings.maxContactRounds) {
-      forced_.insert(forced_.end(), entering_.begin(), entering_.end());
-      unreleased_.clear();
-      return Outcome::NewContacts;
-    }
+    // Put back instead of solved again: particles less than their spacing deep (the edges
+    // through the obstacle are theirs, mostly; the caller checks the fixed candidate again).
+    const auto shallow = [&](const ObstacleContact& contact) {
+      const double lift = kHeldDepth * contact.thickness - contact.endDistance;  // m
+      return !contact.pushesObstacle &&
+             lift * lift <= 4.0 * inputs.asset.lumpedAreas()[contact.particle];
+    };
+    if (deferIfOutside && !entering_.empty() &&
+        std::all_of(entering_.begin(), entering_.end(), shallow))
+      return Outcome::Inside;
+    if (!entering_.empty() && round < settings.maxContactRounds)
+      return solveAgainWithEntering(settings, round);
     if (!entering_.empty() || edgesThrough > 0)
       outcome = Outcome::Crossing;
   }
@@ -270,12 +283,52 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
   return outcome;
 }
 
+ContactStage::Outcome ContactStage::solveAgainWithEntering(const ContactSettings& settings,
+                                                           int round) {
+  // The particles put back, if any, are solved for too: a re-solve starts from the step's
+  // start, where they are not.
+  entering_.insert(entering_.end(), heldInside_.begin(), heldInside_.end());
+  heldInside_.clear();
+  if (entering_.empty())
+    return Outcome::Clear;
+  if (round >= settings.maxContactRounds)
+    return Outcome::Crossing;
+  forced_.insert(forced_.end(), entering_.begin(), entering_.end());
+  unreleased_.clear();
+  return Outcome::NewContacts;
+}
+
+int ContactStage::holdInside(ClothState& candidate, std::vector<ParticleConstraint>& held) {
+  heldInside_ = entering_;
+  for (const ObstacleContact& contact : heldInside_) {
+    const Index p = contact.particle;
+    const Vector3& normal = contact.endNormal;
+    particle(candidate.positions, p) +=
+        (kHeldDepth * contact.thickness - contact.endDistance) * normal;
+    auto velocity = particle(candidate.velocities, p);
+    const double approach = normal.dot(velocity - contact.surfaceVelocity);  // m/s, < 0 inward
+    if (approach < 0.0)
+      velocity -= approach * normal;
+    ParticleConstraint plane;
+    plane.particle = p;
+    plane.kind = ConstraintKind::Plane;
+    plane.axis = normal;
+    plane.anchor = particle(candidate.positions, p);
+    plane.anchorVelocity = contact.surfaceVelocity;
+    held.push_back(plane);
+    unreleased_.push_back(p);
+  }
+  entering_.clear();
+  return static_cast<int>(heldInside_.size());
+}
+
 void ContactStage::accept(const StepInputs& inputs, const ContactSettings& settings,
                           const ClothState& start, const ClothState& candidate, double stepSize) {
   const double h = stepSize;
   for (Index p : unreleased_)
     released_[p] = 0;
   unreleased_.clear();
+  heldInside_.clear();
   for (Index p : lastContacts_)
     wasContact_[p] = 0;
   previousContacts_.swap(lastContacts_);

@@ -61,12 +61,16 @@ double FrameBudget::elapsedMs() {
   return now() - frameStartMs_;
 }
 
-void FrameBudget::attempted(int iterations) {
+void FrameBudget::solved(int iterations) {
   ++work_.attempts;
   work_.cgIterations += iterations;
+  lastIterations_ = iterations;
+}
+
+void FrameBudget::attempted() {
   const double end = now();
   if (started_)
-    model_.learn(iterations, end - attemptStartMs_);
+    model_.learn(lastIterations_, end - attemptStartMs_);
   started_ = true;
   attemptStartMs_ = end;
 }

@@ -33,7 +33,8 @@ void FrameProfile::add(const StepProfile& step) {
       }
       if (step.verdict == StepVerdict::AcceptedForBudget || step.widened)
         ++subdivisionsRefused;
-      contactSolvesRefused += step.contactsDeferred > 0 ? 1 : 0;
+      contactSolvesRefused += step.contactsDeferred > 0 || step.contactsHeld > 0 ? 1 : 0;
+      particlesPutBack += step.contactsHeld;
       break;
     case StepVerdict::RejectedStretch:
       ++rejected;

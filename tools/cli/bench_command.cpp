@@ -161,7 +161,7 @@ BenchOptions parseBenchOptions(const std::vector<std::string>& list) {
       bench.eigen = true;
     } else if (flag == "--preconditioner" || flag == "--stopping" || flag == "--paper-solver") {
       arguments.fail(flag + " is not a bench flag: the bench runs both solvers itself");
-    } else if (flag == "--budget" || flag == "--hitch") {
+    } else if (flag == "--budget" || flag == "--hitch" || flag == "--work-clock") {
       arguments.fail(flag + " is not a bench flag: `largesteps budget` runs the budget bench");
     } else if (!parseSceneFlag(flag, arguments, bench.scene, conditions)) {
       arguments.fail("unknown argument '" + flag + "'");

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,9 @@ struct BudgetOptions {
   std::string json = "output/budget.json";
   int hitchFrame = 60;
   double hitchMs = 250.0;
+  // The budgeted runs read this work clock instead of the CPU clock (--work-clock A:I): their
+  // frames over the budget are then the same on any machine.
+  std::optional<std::pair<double, double>> workClock;
 };
 
 // One run: every frame's profile and the cloth's positions after it.
@@ -45,7 +49,8 @@ struct Trace {
 };
 
 Trace runTrace(const BudgetCase& c, double budgetMs, int frames,
-               std::vector<std::pair<int, double>> hitches = {}) {
+               std::vector<std::pair<int, double>> hitches = {},
+               std::optional<std::pair<double, double>> workClock = {}) {
   samples::SceneOptions options;
   options.resolution = c.resolution;
   options.frames = frames;
@@ -54,6 +59,7 @@ Trace runTrace(const BudgetCase& c, double budgetMs, int frames,
   conditions.budgetMs = budgetMs;
   conditions.threads = 1;
   conditions.hitches = std::move(hitches);
+  if (budgetMs > 0.0) conditions.workClock = workClock;
   LoadedScene loaded = loadScene(c.scene, options, conditions);
   engine::Scene& scene = loaded.scene;
   const cloth::Cloth& cloth = scene.loop->components().front()->cloth();
@@ -142,6 +148,8 @@ BudgetOptions parseBudgetOptions(const std::vector<std::string>& list) {
       options.hitchFrame = arguments.wholeNumber(flag, 2, 100000);
     } else if (flag == "--hitch-ms") {
       options.hitchMs = arguments.number(flag, 1.0, 60000.0);
+    } else if (flag == "--work-clock") {
+      options.workClock = parseWorkClock(flag, arguments);
     } else {
       arguments.fail("unknown argument '" + flag + "' (see largesteps help)");
     }
@@ -164,6 +172,10 @@ int budgetCommand(const std::vector<std::string>& list) {
   nlohmann::json json;
   std::printf("largesteps budget: each case without a budget (the reference) and with it, 1 thread; "
               "CPU ms per frame after the first\n");
+  if (options.workClock)
+    std::printf("the budgets read a work clock of %g ms an attempt and %g ms a CG iteration: "
+                "'over' and 'kept' count by it, the ms columns are CPU time\n",
+                options.workClock->first, options.workClock->second);
   std::printf("%-14s %6s %8s %8s %8s %10s %6s %7s %5s %6s %7s %8s %7s %9s %9s\n", "case", "budget",
               "median", "p99", "max", "over", "kept", "strain", "pen", "failed", "steps/f",
               "solve err", "refused", "rms mean", "rms max");
@@ -171,7 +183,7 @@ int budgetCommand(const std::vector<std::string>& list) {
   Figures capeFree;  // the first case's reference: the unbudgeted cape of the targets below
   for (const BudgetCase& c : cases) {
     const Trace free = runTrace(c, 0.0, options.frames);
-    const Trace kept = runTrace(c, c.budgetMs, options.frames);
+    const Trace kept = runTrace(c, c.budgetMs, options.frames, {}, options.workClock);
     const Figures reference = figuresOf(free, nullptr);
     const Figures budgeted = figuresOf(kept, &free);
     if (&c == &cases.front()) capeFree = reference;
@@ -186,7 +198,8 @@ int budgetCommand(const std::vector<std::string>& list) {
   const BudgetCase cape = cases.front();
   const int frame = options.hitchFrame;
   const Trace hitched =
-      runTrace(cape, cape.budgetMs, options.frames, {{frame, 1e-3 * options.hitchMs}});
+      runTrace(cape, cape.budgetMs, options.frames, {{frame, 1e-3 * options.hitchMs}},
+               options.workClock);
   if (frame <= static_cast<int>(hitched.frames.size())) {
     const cloth::FrameProfile& h = hitched.frames[frame - 1];
     Trace after = hitched;

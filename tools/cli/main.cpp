@@ -39,11 +39,11 @@ void printUsage(std::FILE* stream) {
                "      runs without rendering; prints median, p95 and p99 ms per frame of every\n"
                "      stage and the worst frames, writes stats.csv and frame_times.png\n"
                "  largesteps budget [--frames N (each scene's)] [--json FILE (output/budget.json)]\n"
-               "                 [--hitch-frame N (60)] [--hitch-ms MS (250)]\n"
+               "                 [--hitch-frame N (60)] [--hitch-ms MS (250)] [--work-clock A:I]\n"
                "      the frame budget's benchmark, from the repository's root: the samples with\n"
                "      and without a budget, a hitch in the budgeted cape, step counts\n"
                "  largesteps help\n"
-               "scene flags (run, profile and bench; --budget and --hitch not for bench):\n%s"
+               "scene flags (run, profile and bench; --budget, --hitch and --work-clock not for bench):\n%s"
                "SCENE is a built-in scene or a scene file (.json, docs/scene_format.md).\n"
                "scenes:\n",
                largesteps::tools::kSceneFlagsHelp);

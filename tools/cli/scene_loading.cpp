@@ -57,6 +57,12 @@ LoadedScene loadScene(const std::string& scene, const samples::SceneOptions& opt
   }
   for (const auto& [frame, seconds] : conditions.hitches)
     loaded.scene.loop->setHitch(frame, seconds);
+  if (conditions.workClock) {
+    loaded.clock = std::make_unique<cloth::WorkClock>(conditions.workClock->first,
+                                                      conditions.workClock->second);
+    for (const auto& component : loaded.scene.loop->components())
+      component->cloth().setBudgetClock(loaded.clock.get());
+  }
   return loaded;
 }
 

@@ -3,9 +3,11 @@
 // ending in .json, docs/scene_format.md). Either way the command gets the built scene and its
 // look: the camera, the image size and the colours the renderer needs.
 
+#include <memory>
 #include <string>
 
 #include "arguments.h"
+#include "largesteps/cloth/frame_budget.h"
 #include "largesteps/engine/scene.h"
 #include "largesteps/engine/scene_description.h"
 #include "scene_options.h"
@@ -19,6 +21,8 @@ struct LoadedScene {
   // size and colours (cloths and bodies empty: every one gets the default colours).
   engine::SceneDescription look;
   bool fromFile = false;
+  // The clock every cloth's budget reads, when the run conditions asked for --work-clock.
+  std::unique_ptr<cloth::WorkClock> clock;
 };
 
 bool isSceneFile(const std::string& scene);

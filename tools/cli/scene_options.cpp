@@ -34,6 +34,8 @@ const char* const kSceneFlagsHelp =
     "  --budget MS           CPU ms per frame each cloth keeps to (0: none; frame_budget.h)\n"
     "  --hitch FRAME:MS      frame FRAME lasts MS ms of simulated time (a game's stall);\n"
     "                        may be given several times\n"
+    "  --work-clock A:I      the budget charges A ms per attempt and I ms per CG iteration\n"
+    "                        instead of reading the CPU clock: reproducible budgeted runs\n"
     "  --max-stretch S       strain limiting: largest stretch |w| - 1 a step leaves (0.1; 0: off)\n"
     "  --max-compression S   strain limiting: largest compression (0.1; 0: off)\n";
 
@@ -55,12 +57,27 @@ std::pair<int, double> parseHitch(const std::string& flag, ArgumentList& argumen
 
 }  // namespace
 
+std::pair<double, double> parseWorkClock(const std::string& flag, ArgumentList& arguments) {
+  const std::string value = arguments.value(flag);
+  double attempt = 0.0, iteration = 0.0;
+  char end = 0;
+  if (std::sscanf(value.c_str(), "%lf:%lf%c", &attempt, &iteration, &end) != 2 ||
+      !(attempt >= 0.0 && attempt <= 1000.0) || !(iteration >= 0.0 && iteration <= 1000.0) ||
+      attempt + iteration <= 0.0) {
+    arguments.fail(flag + " expects A:I (ms per attempt and per CG iteration, 0 to 1000, not "
+                   "both 0), got '" + value + "'");
+  }
+  return {attempt, iteration};
+}
+
 bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
                     samples::SceneOptions& options, RunConditions& conditions) {
   if (flag == "--budget") {
     conditions.budgetMs = arguments.number(flag, 0.0, 1e6);
   } else if (flag == "--hitch") {
     conditions.hitches.push_back(parseHitch(flag, arguments));
+  } else if (flag == "--work-clock") {
+    conditions.workClock = parseWorkClock(flag, arguments);
   } else if (flag == "--max-stretch") {
     conditions.maxStretch = arguments.number(flag, 0.0, 1.0);
   } else if (flag == "--max-compression") {

@@ -19,12 +19,18 @@ struct RunConditions {
   std::optional<double> maxCompression;
   std::optional<int> threads;  // threads of a step for every cloth, scene files included
   std::vector<std::pair<int, double>> hitches;  // (frame, seconds): that frame lasts this long
+  // The budget reads a deterministic clock (frame_budget.h WorkClock): ms per attempt and per CG
+  // iteration. A budgeted run is then the same on every machine and every run.
+  std::optional<std::pair<double, double>> workClock;
 };
 
 // Consumes `flag` and its value into `options` or `conditions` when it is a scene flag; false
 // otherwise.
 bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
                     samples::SceneOptions& options, RunConditions& conditions);
+
+// --work-clock A:I: ms per attempt and per CG iteration, each 0 to 1000, not both 0.
+std::pair<double, double> parseWorkClock(const std::string& flag, ArgumentList& arguments);
 
 // The help text of those flags.
 extern const char* const kSceneFlagsHelp;

@@ -231,6 +231,7 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
         m.bestContact[i] = m.contact(atEnd, particle, last);
       }
       m.bestContact[i].endDistance = last.distance;
+      m.bestContact[i].endNormal = last.normal;
     }
 
     // Edges through the inside. The signed distance changes at most as fast as the position,

@@ -92,8 +92,17 @@ class AdaptiveStepper {
                   ClothState& state, const StepperContext& context, FrameProfile& frame);
   // The limit stage: strain-limits candidate_ after a step of h; the first `userConstraints` of
   // the attempt's constraints are the user's, the rest contacts.
-  void limitStrain(const StepInputs& attempt, std::size_t userConstraints,
-                   const StepperSettings& settings, double h, StepProfile& step);
+  void limitStrain(const StepInputs& attempt, const std::vector<ParticleConstraint>& constraints,
+                   std::size_t userConstraints, const StepperSettings& settings, double h,
+                   StepProfile& step);
+  // The budget's cheaper fix after the contact check found particles inside an obstacle
+  // (ContactStage::Outcome::Inside): they are put back and held, the strain is limited again
+  // around them, and candidate_ is checked once more; returns that check's outcome, or a
+  // re-solve (or rejection) when the fixed candidate would not do.
+  ContactStage::Outcome holdInside(ContactStage& contacts, const StepInputs& attempt,
+                                   std::size_t userConstraints, const ContactSettings& contactSettings,
+                                   const StepperSettings& settings, const ClothState& start,
+                                   double h, int round, StepProfile& step);
 
   ClothState candidate_;
   StretchMeasure before_, after_;
@@ -101,6 +110,7 @@ class AdaptiveStepper {
   StretchMeasure correctedStretch_;   // its stretch, what a step with contact is measured from
   StrainLimiter limiter_;
   PcgSettings attemptSolver_;         // the solver settings with the budget's allowance
+  std::vector<ParticleConstraint> held_;  // the attempt's constraints and those holdInside adds
 };
 
 }  // namespace largesteps::cloth

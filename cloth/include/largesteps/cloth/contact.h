@@ -22,6 +22,9 @@ struct ObstacleContact {
   double distance = 0.0;   // signed distance of the particle from the surface, m (< 0 inside)
   // From ObstacleCollider::checkStep: the signed distance at the end of the candidate step, m.
   double endDistance = 0.0;
+  // With endDistance: the outward normal at the surface point nearest the particle's end
+  // position (unit), which a particle found inside is put back along (ContactStage::holdInside).
+  Vector3 endNormal = Vector3::UnitY();
   double thickness = 0.0;  // the obstacle's collision margin, m: where the particle is held
   double friction = 0.0;   // Coulomb coefficient (dimensionless)
   int obstacle = -1;       // the back end's index of the body, for the impulses it gets back

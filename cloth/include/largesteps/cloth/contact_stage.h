@@ -39,7 +39,9 @@ namespace largesteps::cloth {
 
 class ContactStage {
  public:
-  enum class Outcome { Clear, NewContacts, Crossing };
+  // Inside: only particles inside an obstacle's shape are wrong with the candidate, and the
+  // caller asked for the cheaper fix (check's `deferIfOutside`): holdInside() puts them back.
+  enum class Outcome { Clear, NewContacts, Inside, Crossing };
 
   void setObstacles(ObstacleCollider* obstacles) { obstacles_ = obstacles; }
   ObstacleCollider* obstacles() const { return obstacles_; }
@@ -57,14 +59,29 @@ class ContactStage {
   // `deferIfOutside`: the frame budget cannot pay for another solve, so particles that entered
   // an obstacle's margin but stayed outside its shape (nothing inside it, nothing through it)
   // are held from the next step instead of solving this one again, as released particles that
-  // come back always are; deferredCount() says how many the last check deferred.
+  // come back always are; deferredCount() says how many the last check deferred. When the
+  // only other fault is particles inside an obstacle's shape, each by less than half its
+  // spacing and none on a body the cloth pushes, the outcome is Inside.
   Outcome check(const StepInputs& inputs, const ContactSettings& settings, const ClothState& start,
                 const ClothState& candidate, double stepSize, int round,
                 bool deferIfOutside = false);
   int deferredCount() const { return deferred_; }
+  // After Inside, the cheaper fix for the particles inside: each is put back at half the
+  // obstacle's thickness along the normal at its end position, its velocity into the obstacle
+  // taken away (an inelastic contact), and held from the next step. `held` gets a plane
+  // constraint for each, which strain limiting must respect; the caller limits the strain
+  // again and checks the candidate once more. Returns how many were put back.
+  int holdInside(ClothState& candidate, std::vector<ParticleConstraint>& held);
+  // When the fixed candidate would not do (its strain, or what the second check found): the
+  // particles put back and those the last check found entering become contacts of a re-solve
+  // of the same size (NewContacts) or, after the last round, reject the step (Crossing).
+  Outcome solveAgainWithEntering(const ContactSettings& settings, int round);
   // Forgets what was found for the attempt's size (contacts forced by check); call when the
   // step size changes.
-  void discardAttempt() { forced_.clear(); }
+  void discardAttempt() {
+    forced_.clear();
+    heldInside_.clear();
+  }
   void accept(const StepInputs& inputs, const ContactSettings& settings, const ClothState& start,
               const ClothState& candidate, double stepSize);
 
@@ -110,6 +127,7 @@ class ContactStage {
   std::vector<Index> unreleased_;  // released particles check() saw come back, held from next step
   // Added by check for the retries of the same step.
   std::vector<ObstacleContact> forced_, entering_;
+  std::vector<ObstacleContact> heldInside_;  // the particles holdInside put back
   std::vector<ContactSpring> crossingSprings_;
 
   // The attempt's inputs.

@@ -110,8 +110,12 @@ class FrameBudget {
   // of `stepSize` (s), and no step may exceed `maxStep`.
   AttemptAllowance allowance(const BudgetSettings& settings, double remaining, double stepSize,
                              double maxStep);
-  // After an attempt that took `iterations` CG iterations (call it for every attempt, in order).
-  void attempted(int iterations);
+  // When an attempt's solve is done, with its CG iterations: the work a WorkClock charges, so
+  // that the checks after the solve see it spent.
+  void solved(int iterations);
+  // After the attempt, its checks included (call both for every attempt, in order): its cost
+  // teaches the model.
+  void attempted();
   // Whether covering `remaining` s in steps of `stepSize` still fits what is left of the budget
   // (asked before halving a step that failed only its stretch check).
   bool affords(const BudgetSettings& settings, double remaining, double stepSize);
@@ -131,6 +135,7 @@ class FrameBudget {
   StepCostModel model_;
   double frameStartMs_ = 0.0, attemptStartMs_ = 0.0;
   bool started_ = false;  // an attempt has been timed (the first pays for the solver's set-up)
+  int lastIterations_ = 0;  // of the attempt solved last
 };
 
 }  // namespace largesteps::cloth

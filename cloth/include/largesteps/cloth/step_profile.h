@@ -52,6 +52,9 @@ struct StepProfile {
   // Particles that entered an obstacle's margin (outside its shape) and were held from the
   // next step instead of solving this one again, because the budget could not pay for it.
   int contactsDeferred = 0;
+  // Particles that ended inside an obstacle, put back and held from the next step instead of
+  // solving this one again, for the same reason (ContactStage::holdInside).
+  int contactsHeld = 0;
   double maxStretchChange = 0.0;  // largest | |w|new - |w|old | over triangles and directions
   StepVerdict verdict = StepVerdict::Accepted;
 };
@@ -92,8 +95,11 @@ struct FrameProfile {
   // not bring within the material's bounds): the reasons a budgeted frame may go over.
   int forcedRetries = 0;
   // Accepted steps whose new contacts were held from the next step instead of solved again
-  // (contact_stage.h, check's deferIfOutside): the budget's cheaper fix in place of a re-solve.
+  // (contact_stage.h: check's deferIfOutside, holdInside): the budget's cheaper fix in place of
+  // a re-solve.
   int contactSolvesRefused = 0;
+  // Of those, the particles found inside an obstacle and put back (ContactStage::holdInside).
+  int particlesPutBack = 0;
   // The tightest iteration cap the budget gave any of the frame's solves (0: none capped).
   int iterationCap = 0;
 
