@@ -183,13 +183,13 @@ TEST_CASE("cape: on a 1 ms budget, particles the legs push inside are put back i
 TEST_CASE("cape: a 250 ms frame on a 1 ms budget takes a few large steps and leaves the cape "
           "sound",
           "[samples][budget]") {
-  // A loading hitch hands the cloth fifteen frames' time at once. Under a deterministic clock
+  // A loading hitch hands the cloth seven and a half frames' time at once. Under a deterministic clock
   // (0.5 ms an attempt, 0.1 ms a CG iteration: one step of five iterations fills the budget) the
   // budgeted cape covers the hitch in a few large steps where the stepper alone takes its own
   // size through it, and the hitch and the frames after it keep what is never traded: finite,
   // pins exact, nothing inside the character, strain within the bounds. (The issue's 2 ms for
-  // that frame is not met: the quarter-second step meets new contacts and a crossing with the
-  // legs, and each retry is a solve; see the README.)
+  // that frame is met by this clock only when no retry is needed: each is a solve; see the
+  // README.)
   const int hitchFrame = 60, frames = 75;
   const auto hitchFrameOf = [&](double budgetMs, bool check) {
     SampleRun run = loadSample("cape", frames);
@@ -224,4 +224,8 @@ TEST_CASE("cape: a 250 ms frame on a 1 ms budget takes a few large steps and lea
   CHECK(alone.steps >= 6);
   CHECK(kept.steps <= 3);
   CHECK((kept.steps + kept.rejected) * 2 <= alone.steps + alone.rejected);
+  // The budget widens to at most four of the stepper's steps (adaptive_stepper.cpp): the
+  // hitch is two steps of 125 ms and at most one retry, where one step of 250 ms met new
+  // contacts three times and a crossing (seven attempts).
+  CHECK(kept.steps + kept.rejected <= 3);
 }

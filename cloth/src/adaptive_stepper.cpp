@@ -34,6 +34,9 @@ double StretchMeasure::maxChangeFrom(const StretchMeasure& before) const {
 
 namespace {
 
+// How many times the stepper's own step size the budget may take in one step (see coverFrame).
+constexpr double kBudgetWidening = 4.0;
+
 bool allFinite(const ClothState& state) {
   return state.positions.allFinite() && state.velocities.allFinite();
 }
@@ -176,8 +179,12 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     StepProfile step;
     attemptSolver_ = inputs.solver;
     if (budget != nullptr && settings.adaptive) {
-      const AttemptAllowance allowance = budget->allowance(budgetSettings, remaining, h, maxStep);
-      const double wide = std::min(allowance.stepSize, widestStep);
+      // Nor more than kBudgetWidening times the stepper's own size: a 250 ms hitch of the cape
+      // tried in one step (7.5 of its frames) met new contacts three times and then a crossing,
+      // five solves thrown away, where two steps of 125 ms pass.
+      const double widest = std::min({maxStep, widestStep, kBudgetWidening * h});
+      const AttemptAllowance allowance = budget->allowance(budgetSettings, remaining, h, widest);
+      const double wide = allowance.stepSize;
       if (allowance.widened && contactRound == 0 && wide > h) {
         h = remaining - wide < floor ? remaining : wide;
         step.widened = true;
