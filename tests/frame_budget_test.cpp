@@ -57,6 +57,19 @@ TEST_CASE("the cost model learns an attempt's fixed and per-iteration cost", "[b
   CHECK(model.fixedMs() == Approx(0.4).epsilon(1e-9));
   CHECK(model.iterationMs() == Approx(0.05).epsilon(1e-9));
   CHECK(model.predict(10) == Approx(0.9).epsilon(1e-9));
+  // Exact costs (a work clock's) leave no residual, so the plan holds nothing back.
+  CHECK(model.residualMs() == 0.0);
+
+  // Costs scattered by +-0.03 ms about the same line: the fit stays near it and its residual
+  // reads the scatter.
+  cloth::StepCostModel noisy;
+  for (int n = 0; n < 70; ++n) {
+    const int k = iterations[n % 7];
+    noisy.learn(k, 0.4 + 0.05 * k + (n % 2 == 0 ? 0.03 : -0.03));
+  }
+  CHECK(noisy.predict(10) == Approx(0.9).epsilon(0.03));
+  CHECK(noisy.residualMs() > 0.02);
+  CHECK(noisy.residualMs() < 0.035);
 
   // With no spread in the counts there is no slope: a third of the cost is taken as fixed.
   cloth::StepCostModel flat;

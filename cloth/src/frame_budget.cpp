@@ -19,6 +19,23 @@ void StepCostModel::learn(int attemptIterations, double attemptMs) {
   iterationsSquared = kForgetting * iterationsSquared + k * k;
   cost = kForgetting * cost + attemptMs;
   iterationCost = kForgetting * iterationCost + k * attemptMs;
+  costSquared = kForgetting * costSquared + attemptMs * attemptMs;
+}
+
+double StepCostModel::residualMs() const {
+  if (!(weight > 0.0))
+    return 0.0;
+  // The weighted mean of (cost - a - b k)^2 from the sums: E[c^2] - 2 a E[c] - 2 b E[kc]
+  // + a^2 + 2 a b E[k] + b^2 E[k^2].
+  const double a = fixedMs(), b = iterationMs();
+  const double meanCost = cost / weight, meanIterations = iterations / weight;
+  const double square = costSquared / weight - 2.0 * a * meanCost -
+                        2.0 * b * iterationCost / weight + a * a +
+                        2.0 * a * b * meanIterations + b * b * iterationsSquared / weight;
+  // The sums cancel to about 1e-16 of the squared cost; below a millionth it is rounding.
+  if (!(square > 1e-12 * meanCost * meanCost))
+    return 0.0;
+  return std::sqrt(square);
 }
 
 double StepCostModel::iterationMs() const {
@@ -87,7 +104,7 @@ AttemptAllowance FrameBudget::allowance(const BudgetSettings& settings, double r
     allowance.iterations = settings.minimumIterations;
     return allowance;
   }
-  const double left = settings.budgetMs - elapsedMs();
+  const double left = settings.budgetMs - elapsedMs() - margin(settings);
   const double typical = std::max(typicalCostMs(), 1e-9);
   // Steps the stepper's size needs to finish the frame, and steps the budget can pay for at
   // the usual cost; at least the steps of the largest size (one frame) allowed.
@@ -112,7 +129,8 @@ AttemptAllowance FrameBudget::allowance(const BudgetSettings& settings, double r
 bool FrameBudget::affords(const BudgetSettings& settings, double remaining, double stepSize) {
   if (!(settings.budgetMs > 0.0) || !model_.trained())
     return true;
-  return stepsToCover(remaining, stepSize) * typicalCostMs() <= settings.budgetMs - elapsedMs();
+  return stepsToCover(remaining, stepSize) * typicalCostMs() <=
+         settings.budgetMs - elapsedMs() - margin(settings);
 }
 
 }  // namespace largesteps::cloth

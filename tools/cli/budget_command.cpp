@@ -164,6 +164,10 @@ int budgetCommand(const std::vector<std::string>& list) {
   const std::string samplesDirectory = "samples/";
   const std::vector<BudgetCase> cases = {
       {"cape", samplesDirectory + "cape/cape.json", 0, 1.0},
+      // The 1 ms is barely above what one step of the cape costs here (about 0.85 ms
+      // at the three iterations the budget allows): a budget with room for the noise of the
+      // machine's clock shows what the controller keeps.
+      {"cape", samplesDirectory + "cape/cape.json", 0, 1.5},
       {"flag", samplesDirectory + "flag/flag.json", 0, 1.0},
       {"skirt", samplesDirectory + "skirt/skirt.json", 0, 2.5},
       {"drape", samplesDirectory + "drape/drape.json", 0, 8.0},
@@ -181,15 +185,21 @@ int budgetCommand(const std::vector<std::string>& list) {
               "solve err", "refused", "rms mean", "rms max");
   bool sound = true;
   Figures capeFree;  // the first case's reference: the unbudgeted cape of the targets below
-  for (const BudgetCase& c : cases) {
-    const Trace free = runTrace(c, 0.0, options.frames);
+  Trace free;  // the unbudgeted reference, run once for the cases of one scene in a row
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const BudgetCase& c = cases[k];
+    const bool newScene = k == 0 || cases[k - 1].scene != c.scene ||
+                          cases[k - 1].resolution != c.resolution;
+    if (newScene) {
+      free = runTrace(c, 0.0, options.frames);
+      const Figures reference = figuresOf(free, nullptr);
+      if (k == 0) capeFree = reference;
+      printRow(c.name, 0.0, reference);
+      json["cases"].push_back(toJson(c.name, 0.0, reference));
+    }
     const Trace kept = runTrace(c, c.budgetMs, options.frames, {}, options.workClock);
-    const Figures reference = figuresOf(free, nullptr);
     const Figures budgeted = figuresOf(kept, &free);
-    if (&c == &cases.front()) capeFree = reference;
-    printRow(c.name, 0.0, reference);
     printRow(c.name, c.budgetMs, budgeted);
-    json["cases"].push_back(toJson(c.name, 0.0, reference));
     json["cases"].push_back(toJson(c.name, c.budgetMs, budgeted));
     sound = sound && budgeted.failed == 0 && budgeted.penetrations == 0;
   }

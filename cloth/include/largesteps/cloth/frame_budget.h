@@ -67,6 +67,12 @@ struct BudgetSettings {
   // Iterations every solve may take whatever the budget says (the floor of the accuracy traded;
   // the error estimate of the stopping rule needs errorDelay = 2 of them to exist).
   int minimumIterations = 3;
+  // The plan holds back this many of the cost model's errors (its residual's root mean square,
+  // StepCostModel::residualMs) for a clock whose readings scatter: on a shared machine an
+  // attempt of the cape cost 15% more or less than the fit from one to the next, and a plan
+  // that spent the whole budget went over on one frame in twelve. A work clock scatters not at
+  // all and holds back nothing.
+  double noiseMargin = 2.0;
 };
 
 // The cost model, learned online: an attempt costs fixedMs + iterationMs x its CG iterations.
@@ -76,6 +82,7 @@ struct StepCostModel {
   static constexpr double kForgetting = 0.9;
   // Weighted sums of 1, k, k^2, cost and k cost (k: iterations); all zero before any attempt.
   double weight = 0.0, iterations = 0.0, iterationsSquared = 0.0, cost = 0.0, iterationCost = 0.0;
+  double costSquared = 0.0;  // weighted sum of cost^2, for the fit's residual
 
   void learn(int attemptIterations, double attemptMs);
   bool trained() const { return weight > 0.0; }
@@ -88,6 +95,9 @@ struct StepCostModel {
   double predict(double attemptIterations) const {
     return fixedMs() + iterationMs() * attemptIterations;
   }
+  // The root mean square of the attempts' costs about the fit, ms, with the same weights; zero
+  // below rounding (a work clock's exact costs).
+  double residualMs() const;
 };
 
 // What the budget allows the next attempt.
@@ -128,6 +138,10 @@ class FrameBudget {
   }
   // What an attempt of the usual iteration count costs, ms.
   double typicalCostMs() const { return model_.predict(model_.typicalIterations()); }
+  // What the plan holds back for the clock's scatter, ms (BudgetSettings::noiseMargin).
+  double margin(const BudgetSettings& settings) const {
+    return settings.noiseMargin * model_.residualMs();
+  }
 
   BudgetClock* clock_ = nullptr;
   ThreadCpuClock cpuClock_;
