@@ -100,7 +100,7 @@ TEST_CASE("a sheet pulled into a 30% stretch comes back to the bound", "[strain 
   CAPTURE(result.sweeps, result.strainBefore, result.strainAfter, result.reverted);
   CHECK_FALSE(result.reverted);
   CHECK(result.strainBefore == Approx(before));
-  CHECK(largestStrain(sheet) <= 0.10 + 2e-3);
+  CHECK(largestStrain(sheet) <= 0.10 + 1e-6);
   CHECK(result.strainAfter == Approx(largestStrain(sheet)));
   // The velocities took the displacement over the step: x1 = x0 + h v1 still holds.
   Sheet untouched = makeSheet(16);
@@ -119,7 +119,7 @@ TEST_CASE("a compressed triangle is opened back to the compression bound", "[str
   const cloth::StrainLimitResult result = limit(sheet);
   CAPTURE(result.sweeps, result.strainAfter);
   CHECK_FALSE(result.reverted);
-  CHECK(largestStrain(sheet) <= 0.10 + 2e-3);
+  CHECK(largestStrain(sheet) <= 0.10 + 1e-6);
 }
 
 TEST_CASE("strain limiting a free spinning sheet keeps its linear and angular momentum",
@@ -172,7 +172,7 @@ TEST_CASE("strain limiting never moves a pin, and moves a contact only over its 
   const cloth::StrainLimitResult result = limit(sheet, constraints, 2);
   CAPTURE(result.sweeps, result.strainAfter);
   CHECK_FALSE(result.reverted);
-  CHECK(largestStrain(sheet) <= 0.10 + 2e-3);
+  CHECK(largestStrain(sheet) <= 0.10 + 1e-6);
   for (int k = 0; k < 4; ++k) {
     const cloth::Index p = constraints[k].particle;
     const cloth::Vector3 move = cloth::particle(sheet.state.positions, p) - cloth::particle(start, p);
@@ -215,5 +215,5 @@ TEST_CASE("the stepper limits the strain of a sheet a fast box strikes, and cont
   CHECK(run.peakStrainBeforeLimit > 0.11);
   CHECK(run.failedFrames == 0);
   CHECK(run.maxPenetrations == 0);
-  CHECK(run.peakStrain <= 0.10 + 2e-3);
+  CHECK(run.peakStrain <= 0.10 + 1e-6);
 }
