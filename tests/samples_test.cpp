@@ -156,28 +156,36 @@ TEST_CASE("skirt: the skirt turns with the twisting hips and never passes throug
 TEST_CASE("cape: on a 1 ms budget, particles the legs push inside are put back instead of "
           "solved again, and the budget holds on all but a few frames",
           "[samples][budget]") {
-  // Under the work clock (0.5 ms an attempt, 0.1 ms a CG iteration) one step of four iterations
-  // fills the budget, so a leg that sweeps particles into itself leaves no time for a re-solve:
-  // the particles are put back at the leg's surface and held (ContactStage::holdInside), and
-  // the frame stays within budget. Nothing may be given up for it: no particle inside the
-  // character, strain within the 10% bound, the pins exact. Solving again instead, 9 of the
-  // 209 frames after the first went over (2 with the fix).
+  // Under a work clock of 0.5 or 0.6 ms an attempt and 0.1 ms a CG iteration one step of three
+  // or four iterations fills the budget, so a leg that sweeps particles into itself leaves no
+  // time for a re-solve: the particles are put back at the leg's surface and held
+  // (ContactStage::holdInside), and the frame stays within budget. Nothing may be given up for
+  // it: no particle inside the character, strain within the 10% bound, the pins exact. Solving
+  // again instead, 17 of the 418 frames after the first went over (9 with the fix). Under a
+  // clock that every frame overruns (1.2 ms an attempt) every contact takes the cheaper fixes;
+  // no frame may then need more than a few attempts (putting particles back at 0.9 of the
+  // thickness once drove a frame to the smallest step, 45 attempts).
   const int frames = 210;
-  SampleRun run = loadSample("cape", frames);
-  for (engine::ClothDescription& cloth : run.description.cloths) cloth.solver.budgetMs = 1.0;
-  run.scene = engine::buildScene(run.description);
-  cloth::WorkClock clock(0.5, 0.1);
-  testing::firstCloth(run.scene).setBudgetClock(&clock);
-  int over = 0, putBack = 0;
-  for (int frame = 1; frame <= frames; ++frame) {
-    const cloth::FrameProfile profile = checkedFrame(run.scene, 0.1 + 2e-3);
-    CHECK(attachmentError(run.scene) < 1e-9);
-    if (frame > 1 && profile.overBudget) ++over;
-    putBack += profile.particlesPutBack;
+  int over = 0, putBack = 0, mostAttempts = 0;
+  for (const double msPerAttempt : {0.5, 0.6, 1.2}) {
+    SampleRun run = loadSample("cape", frames);
+    for (engine::ClothDescription& cloth : run.description.cloths) cloth.solver.budgetMs = 1.0;
+    run.scene = engine::buildScene(run.description);
+    cloth::WorkClock clock(msPerAttempt, 0.1);
+    testing::firstCloth(run.scene).setBudgetClock(&clock);
+    for (int frame = 1; frame <= frames; ++frame) {
+      CAPTURE(msPerAttempt);
+      const cloth::FrameProfile profile = checkedFrame(run.scene, 0.1 + 1e-6);
+      CHECK(attachmentError(run.scene) < 1e-9);
+      if (frame > 1 && msPerAttempt < 1.0 && profile.overBudget) ++over;
+      if (frame > 1) mostAttempts = std::max(mostAttempts, profile.steps + profile.rejected);
+      putBack += profile.particlesPutBack;
+    }
   }
-  CAPTURE(over, putBack);
+  CAPTURE(over, putBack, mostAttempts);
   CHECK(putBack > 0);
-  CHECK(over <= frames / 33);  // 3%: the issue asks 1% of a real clock, the bench reports it
+  CHECK(over <= 12);  // 2.9% (the issue asks 1% of a real clock; the bench reports that)
+  CHECK(mostAttempts <= 4);
 }
 
 TEST_CASE("cape: a 250 ms frame on a 1 ms budget takes a few large steps and leaves the cape "
@@ -225,7 +233,7 @@ TEST_CASE("cape: a 250 ms frame on a 1 ms budget takes a few large steps and lea
   CHECK(kept.steps <= 3);
   CHECK((kept.steps + kept.rejected) * 2 <= alone.steps + alone.rejected);
   // The budget widens to at most four of the stepper's steps (adaptive_stepper.cpp): the
-  // hitch is two steps of 125 ms and at most one retry, where one step of 250 ms met new
+  // hitch is two steps of 125 ms and at most two retries, where one step of 250 ms met new
   // contacts three times and a crossing (seven attempts).
-  CHECK(kept.steps + kept.rejected <= 3);
+  CHECK(kept.steps + kept.rejected <= 4);
 }

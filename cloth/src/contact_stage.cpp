@@ -6,11 +6,14 @@
 namespace largesteps::cloth {
 
 namespace {
-// Where holdInside puts a particle back, as a fraction of the obstacle's thickness: near the
-// margin's edge, so that the cloth's edges between such particles clear a curved surface
-// (on a 6 cm leg an edge of 4 cm sags 3.4 mm towards it), and still within the margin, so that
-// the particle is held from the next step.
-constexpr double kHeldDepth = 0.9;
+// Where holdInside puts a particle back, as a fraction of the obstacle's thickness: well out in
+// the margin, so that the cloth's edges between such particles clear a curved surface (on a
+// 6 cm leg an edge of 4 cm sags 3.4 mm towards it), and within it, so that the particle is held
+// from the next step. Measured on the cape under five work clocks (1045 frames on a 1 ms
+// budget): 0.5 left 30 frames over, 0.75 left 25; 0.9 left 32, and once drove a frame to the
+// smallest step (where two bodies pinch the cape, the next step's y pushed such particles
+// into the other's margin and every size crossed); solving again instead, 46.
+constexpr double kHeldDepth = 0.75;
 
 // An obstacle-edge spring gives way by at most this share of its rest gap (the obstacle's
 // thickness) under the load of the last step (see inputsFor).
