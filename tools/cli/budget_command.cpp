@@ -79,6 +79,9 @@ Trace runTrace(const BudgetCase& c, double budgetMs, int frames,
 
 struct Figures {
   double median = 0, p99 = 0, worst = 0;  // CPU ms per frame, frames after the first
+  // CPU ms of the frames that took one attempt (median): what one step costs on this machine
+  // now, the least a budget can keep.
+  double oneStep = 0;
   int over = 0, counted = 0;              // frames over the budget, after the first
   double maxStrain = 0, solveErrorMax = 0, stepsPerFrame = 0;
   int penetrations = 0, failed = 0, refused = 0;
@@ -87,7 +90,7 @@ struct Figures {
 
 Figures figuresOf(const Trace& run, const Trace* reference, int firstFrame = 1) {
   Figures f;
-  std::vector<double> cpu;
+  std::vector<double> cpu, single;
   int steps = 0;
   for (std::size_t k = 0; k < run.frames.size(); ++k) {
     const cloth::FrameProfile& p = run.frames[k];
@@ -97,6 +100,7 @@ Figures figuresOf(const Trace& run, const Trace* reference, int firstFrame = 1) 
     steps += p.steps;
     if (static_cast<int>(k) < firstFrame) continue;
     cpu.push_back(p.cpuMsTotal);
+    if (p.steps + p.rejected == 1) single.push_back(p.cpuMsTotal);
     ++f.counted;
     f.over += p.overBudget ? 1 : 0;
     f.solveErrorMax = std::max(f.solveErrorMax, p.solveErrorMax);
@@ -113,14 +117,15 @@ Figures figuresOf(const Trace& run, const Trace* reference, int firstFrame = 1) 
   f.median = engine::quantile(cpu, 0.5);
   f.p99 = engine::quantile(cpu, 0.99);
   f.worst = engine::quantile(cpu, 1.0);
+  f.oneStep = engine::quantile(single, 0.5);
   f.stepsPerFrame = run.frames.empty() ? 0.0 : double(steps) / double(run.frames.size());
   return f;
 }
 
 void printRow(const std::string& name, double budget, const Figures& f) {
-  std::printf("%-14s %6.2f %8.3f %8.3f %8.3f %5d/%-4d %5.1f%% %7.4f %5d %6d %7.2f %8.3f %7d "
+  std::printf("%-14s %6.2f %8.3f %8.3f %8.3f %8.3f %5d/%-4d %5.1f%% %7.4f %5d %6d %7.2f %8.3f %7d "
               "%9.2e %9.2e\n",
-              name.c_str(), budget, f.median, f.p99, f.worst, f.over, f.counted,
+              name.c_str(), budget, f.median, f.p99, f.worst, f.oneStep, f.over, f.counted,
               f.counted > 0 ? 100.0 * (f.counted - f.over) / f.counted : 0.0, f.maxStrain,
               f.penetrations, f.failed, f.stepsPerFrame, f.solveErrorMax, f.refused, f.rmsMean,
               f.rmsMax);
@@ -128,7 +133,7 @@ void printRow(const std::string& name, double budget, const Figures& f) {
 
 nlohmann::json toJson(const std::string& name, double budget, const Figures& f) {
   return {{"case", name},        {"budget_ms", budget},        {"median_ms", f.median},
-          {"p99_ms", f.p99},     {"max_ms", f.worst},          {"frames_over", f.over},
+          {"p99_ms", f.p99},     {"max_ms", f.worst},          {"one_step_ms", f.oneStep},          {"frames_over", f.over},
           {"frames", f.counted}, {"max_strain", f.maxStrain}, {"penetrations", f.penetrations},
           {"failed", f.failed},  {"steps_per_frame", f.stepsPerFrame},
           {"solve_error_max", f.solveErrorMax}, {"subdivisions_refused", f.refused},
@@ -175,13 +180,13 @@ int budgetCommand(const std::vector<std::string>& list) {
   };
   nlohmann::json json;
   std::printf("largesteps budget: each case without a budget (the reference) and with it, 1 thread; "
-              "CPU ms per frame after the first\n");
+              "CPU ms per frame after the first; '1 step': the median of frames of one attempt\n");
   if (options.workClock)
     std::printf("the budgets read a work clock of %g ms an attempt and %g ms a CG iteration: "
                 "'over' and 'kept' count by it, the ms columns are CPU time\n",
                 options.workClock->first, options.workClock->second);
-  std::printf("%-14s %6s %8s %8s %8s %10s %6s %7s %5s %6s %7s %8s %7s %9s %9s\n", "case", "budget",
-              "median", "p99", "max", "over", "kept", "strain", "pen", "failed", "steps/f",
+  std::printf("%-14s %6s %8s %8s %8s %8s %10s %6s %7s %5s %6s %7s %8s %7s %9s %9s\n", "case",
+              "budget", "median", "p99", "max", "1 step", "over", "kept", "strain", "pen", "failed", "steps/f",
               "solve err", "refused", "rms mean", "rms max");
   bool sound = true;
   Figures capeFree;  // the first case's reference: the unbudgeted cape of the targets below
