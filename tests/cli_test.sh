@@ -189,6 +189,9 @@ expect_usage_error "bad.json: cloths[0].material.stretch: expected" run "$work/b
 printf '{"frames": 10, "colour": 3}' >"$work/unknown.json"
 expect_usage_error "unknown.json: colour: expected" run "$work/unknown.json" --out "$work/never"
 expect_usage_error "missing.json" run "$work/missing.json" --out "$work/never"
+# Flags that shape built-in scenes are refused for a scene file, never silently ignored.
+expect_usage_error "not for a scene file: --preconditioner" run "$source_dir/samples/scenes/files/hanging-sheet.json" --preconditioner block-jacobi --out "$work/never"
+expect_usage_error "not for a scene file: --res, --tolerance" profile "$source_dir/samples/scenes/files/hanging-sheet.json" --res 8 --tolerance 0.1 --out "$work/never"
 
 # --obj writes every cloth of a scene as its own object, the face indices counting over the
 # whole file.

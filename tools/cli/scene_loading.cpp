@@ -39,6 +39,15 @@ LoadedScene loadScene(const std::string& scene, const samples::SceneOptions& opt
                       const RunConditions& conditions) {
   LoadedScene loaded;
   if (isSceneFile(scene)) {
+    if (!conditions.builtInOnly.empty()) {
+      std::string flags;
+      for (const std::string& flag : conditions.builtInOnly)
+        flags += (flags.empty() ? "" : ", ") + flag;
+      throw UsageError("largesteps: not for a scene file: " + flags +
+                       " (these shape built-in scenes; " + scene +
+                       " sets them itself: its \"solver\", \"material\", \"contact\" and "
+                       "\"mesh\" keys, docs/scene_format.md)");
+    }
     loaded.look = engine::loadSceneFile(scene);
     if (options.frames > 0) loaded.look.frames = options.frames;
     if (options.framesPerSecond > 0.0) loaded.look.framesPerSecond = options.framesPerSecond;

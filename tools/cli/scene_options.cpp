@@ -151,6 +151,15 @@ bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
   } else {
     return false;
   }
+  // What a scene file decides for itself: these flags shape built-in scenes only.
+  static const char* const builtInOnly[] = {
+      "--res",        "--integrator",     "--stiffness-scale", "--tolerance", "--preconditioner",
+      "--stopping",   "--paper-solver",   "--warm-start",      "--max-iterations",
+      "--max-halvings", "--fixed-steps",  "--self-contact",    "--thickness", "--friction",
+      "--slope",      "--uncoupled",      "--stretch-limit"};
+  for (const char* name : builtInOnly) {
+    if (flag == name) conditions.builtInOnly.push_back(flag);
+  }
   return true;
 }
 

@@ -22,6 +22,9 @@ struct RunConditions {
   // The budget reads a deterministic clock (frame_budget.h WorkClock): ms per attempt and per CG
   // iteration. A budgeted run is then the same on every machine and every run.
   std::optional<std::pair<double, double>> workClock;
+  // Flags given that only shape built-in scenes (a scene file sets these itself): loading a
+  // scene file with any of them is a usage error, not a run that silently ignores them.
+  std::vector<std::string> builtInOnly;
 };
 
 // Consumes `flag` and its value into `options` or `conditions` when it is a scene flag; false
