@@ -230,6 +230,40 @@ TEST_CASE("a dynamic box lying in a hammock is held up by the cloth (two-way cou
   CHECK(uncoupled.lowest < 0.2);
 }
 
+TEST_CASE("a budget every frame overruns trades nothing near a body the cloth pushes: the "
+          "hammock's box is held up all the same",
+          "[contact][coupling][budget][scene]") {
+  // Under a work clock of 1.2 ms an attempt against a 1 ms budget every frame is over. While the
+  // cloth is within reach of the dynamic box it pushes, the budget neither caps solves nor
+  // widens or keeps steps, and puts nothing back (the coupling is explicit, and its accurate
+  // solves and small steps keep it stable): the box rests in the hammock as without a budget.
+  // When the budget traded there too, the box went through the cloth to the ground (0.10 m).
+  samples::SceneOptions options = contactOptions(24);
+  options.cloth.budget.budgetMs = 1.0;
+  engine::Scene scene = samples::buildHammock(options);
+  cloth::WorkClock clock(1.2, 0.1);
+  testing::firstCloth(scene).setBudgetClock(&clock);
+  const int box = scene.world->findBody("box");
+  const cloth::Cloth& hammock = testing::firstCloth(scene);
+  int putBack = 0, over = 0, failed = 0, penetrations = 0;
+  double lowest = 1e9;
+  for (int frame = 0; frame < 90; ++frame) {
+    const cloth::FrameProfile profile = scene.loop->tick().components.front().profile;
+    REQUIRE(hammock.state().positions.allFinite());
+    putBack += profile.particlesPutBack;
+    over += profile.overBudget ? 1 : 0;
+    failed += profile.failed ? 1 : 0;
+    penetrations += profile.penetrations;
+    if (frame >= 60) lowest = std::min(lowest, scene.world->poseOf(box).position.y());
+  }
+  CAPTURE(putBack, over, lowest);
+  CHECK(over > 80);  // the clock does overrun every frame
+  CHECK(failed == 0);
+  CHECK(penetrations == 0);
+  CHECK(putBack == 0);
+  CHECK(lowest > 0.8);
+}
+
 TEST_CASE("a run with contact is deterministic, on any thread count", "[contact][determinism]") {
   // 96 x 96 particles, so that a step really takes two threads (one per 8192 particles).
   auto run = [](int resolution, int threads, int frames) {

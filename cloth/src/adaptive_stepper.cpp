@@ -178,7 +178,13 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
       h = attemptSize;
     StepProfile step;
     attemptSolver_ = inputs.solver;
-    if (budget != nullptr && settings.adaptive) {
+    // The budget trades nothing while the cloth is within reach of a body it pushes: that
+    // coupling is explicit, once a step, and its accurate solves and small steps are what keep
+    // it stable (under a budget every frame overran, capped solves and wide steps let the
+    // hammock's box through the cloth to the ground). Such a frame goes over and says so.
+    const bool trading = budget != nullptr && settings.adaptive &&
+                         !(contacts != nullptr && contacts->nearPushedBody());
+    if (trading) {
       // Nor more than kBudgetWidening times the stepper's own size: a 250 ms hitch of the cape
       // tried in one step (7.5 of its frames) met new contacts three times and then a crossing,
       // five solves thrown away, where two steps of 125 ms pass.
@@ -258,7 +264,7 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     // not fit, if strain limiting has taken its strain back within the material's bounds (one
     // it could not bring back is halved, whatever the budget: the bounds are never traded), and
     // before contact is checked: contact is never traded either.
-    if (step.verdict == StepVerdict::RejectedStretch && budget != nullptr && !atFloor &&
+    if (step.verdict == StepVerdict::RejectedStretch && trading && !atFloor &&
         !budget->affords(budgetSettings, remaining, std::max(h / 2.0, floor))) {
       if (step.withinBounds)
         step.verdict = StepVerdict::AcceptedForBudget;
@@ -272,8 +278,7 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
         // A budget that cannot pay for this step again takes the cheaper fixes: particles that
         // only entered an obstacle's margin are held from the next step, and those that ended
         // shallowly inside are put back and held (contact_stage.h).
-        const bool tight = budget != nullptr && settings.adaptive &&
-                           !budget->affords(budgetSettings, remaining, h);
+        const bool tight = trading && !budget->affords(budgetSettings, remaining, h);
         outcome = contacts->check(inputs, *contactSettings, state, candidate_, h, contactRound,
                                   tight);
         step.contactsDeferred = contacts->deferredCount();

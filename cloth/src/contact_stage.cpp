@@ -62,6 +62,9 @@ void ContactStage::detect(const StepInputs& inputs, const ContactSettings& setti
     obstacles_->findContacts(inputs.asset, state.positions, state.time, settings.detectionFactor,
                              found_, edgeSprings_);
   }
+  const auto pushes = [](const auto& contact) { return contact.pushesObstacle; };
+  nearPushedBody_ = std::any_of(found_.begin(), found_.end(), pushes) ||
+                    std::any_of(edgeSprings_.begin(), edgeSprings_.end(), pushes);
   // The release rule: a particle whose constraint pulled it towards the obstacle in its last
   // step stays free while it is within the detection distance and outside the shape.
   for (const ObstacleContact& contact : found_)

@@ -94,6 +94,8 @@ class ContactStage {
   ContactCounts counts() const;
   // Whether the last attempt's contacts or springs push a dynamic, coupled body.
   bool pushesBodies() const { return pushesBodies_; }
+  // Whether the last detect found the cloth within reach of a body it pushes.
+  bool nearPushedBody() const { return nearPushedBody_; }
   // Particles inside an obstacle's shape (deeper than its thickness); 0 without obstacles.
   int penetrations(const Vector& positions, double time) const;
 
@@ -142,6 +144,7 @@ class ContactStage {
   Vector clothCorrection_;
   ContactTerms terms_;
   bool pushesBodies_ = false;
+  bool nearPushedBody_ = false;
 };
 
 }  // namespace largesteps::cloth
