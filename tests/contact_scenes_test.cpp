@@ -230,6 +230,42 @@ TEST_CASE("a dynamic box lying in a hammock is held up by the cloth (two-way cou
   CHECK(uncoupled.lowest < 0.2);
 }
 
+TEST_CASE("under a budget every frame overruns, every contact scene stays sound",
+          "[contact][budget][scene]") {
+  // A work clock of 5 ms an attempt against 1 ms: every frame is over and every lever the
+  // budget has is pulled on every attempt (capped solves, wide steps, steps kept instead of
+  // halved, contacts deferred and put back). What is never traded must hold all the same:
+  // finite, no failed frame, nothing inside an obstacle, no triangle through another where
+  // self-contact is on (the slope's sheet, without it, crumples through itself with or without
+  // a budget), strain within the material's 10%.
+  struct Case {
+    const char* name;
+    engine::Scene (*build)(const samples::SceneOptions&);
+    bool selfContact;
+  };
+  const Case cases[] = {{"drape-sphere", samples::buildDrapeSphere, false},
+                        {"drape-box", samples::buildDrapeBox, false},
+                        {"drape-capsule", samples::buildDrapeCapsule, false},
+                        {"fold", samples::buildFold, true},
+                        {"two-sheets", samples::buildTwoSheets, true},
+                        {"sweep", samples::buildSweep, false},
+                        {"slope", samples::buildSlope, false}};
+  for (const Case& c : cases) {
+    SECTION(c.name) {
+      samples::SceneOptions options = contactOptions(16);
+      options.cloth.budget.budgetMs = 1.0;
+      engine::Scene scene = c.build(options);
+      cloth::WorkClock clock(5.0, 1.0);
+      testing::firstCloth(scene).setBudgetClock(&clock);
+      REQUIRE(testing::firstCloth(scene).settings().contact.selfContact == c.selfContact);
+      const Watch watch = runWatching(scene, 45, c.selfContact);
+      requireClean(watch);
+      CHECK(watch.peakStrain <= 0.1 + 1e-6);
+      CHECK(testing::firstCloth(scene).budget().work().attempts >= 45);
+    }
+  }
+}
+
 TEST_CASE("a budget every frame overruns trades nothing near a body the cloth pushes: the "
           "hammock's box is held up all the same",
           "[contact][coupling][budget][scene]") {
