@@ -241,6 +241,27 @@ if command -v gnuplot >/dev/null; then
   fi
 fi
 
+# Under a work clock the budget's model learns exactly what an attempt costs, and profile says
+# what one step at the fewest iterations costs, and when that is more than the budget.
+profile_budget() {  # budget expected-text
+  if ! "$program" profile hanging-sheet --res 8 --frames 12 --budget "$1" --work-clock 0.5:0.1 \
+      --no-chart --out "$work/pb" >"$work/profile_budget" 2>"$work/err"; then
+    echo "FAIL: largesteps profile --budget $1 exited non-zero: $(cat "$work/err")"
+    failures=$((failures + 1))
+  elif ! grep -qF -- "$2" "$work/profile_budget"; then
+    echo "FAIL: largesteps profile --budget $1 did not say: $2"
+    echo "      it said: $(grep 'one step' "$work/profile_budget")"
+    failures=$((failures + 1))
+  fi
+}
+profile_budget 100 "one step at 3 CG iterations costs 0.800 ms by the budget's clock (fixed 0.500, 0.100 an iteration)"
+if grep -qF "cannot be kept" "$work/profile_budget"; then
+  echo "FAIL: largesteps profile --budget 100 said a 0.8 ms step cannot be kept"
+  failures=$((failures + 1))
+fi
+profile_budget 0.5 "costs 0.800 ms by the budget's clock"
+profile_budget 0.5 "more than the budget, which cannot be kept"
+
 if [ "$failures" -ne 0 ]; then
   echo "$failures command-line checks failed"
   exit 1

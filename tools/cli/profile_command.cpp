@@ -148,6 +148,18 @@ int profileCommand(const std::vector<std::string>& list) {
     std::printf("  budget %.3f ms: %d of %zu frames over it (%d of them after retries it never "
                 "trades)\n",
                 frames.front().budgetMs, over, frames.size(), overForced);
+    // The least a budget can keep: one step at the fewest iterations it allows, as the
+    // budget's own model has it at the end of the run.
+    const cloth::StepCostModel& model = cloth.budget().model();
+    if (model.trained()) {
+      const int fewest = cloth.settings().budget.minimumIterations;
+      const double step = model.predict(fewest);
+      std::printf("  one step at %d CG iterations costs %.3f ms by the budget's clock (fixed %.3f, "
+                  "%.3f an iteration)%s\n",
+                  fewest, step, model.fixedMs(), model.iterationMs(),
+                  step > frames.front().budgetMs ? ": more than the budget, which cannot be kept"
+                                                 : "");
+    }
   }
 
   // The worst frames by wall-clock time, with what they did.

@@ -113,6 +113,8 @@ class FrameBudget {
   // `clock` is borrowed; null means the calling thread's CPU time.
   void setClock(BudgetClock* clock) { clock_ = clock; }
   const WorkDone& work() const { return work_; }
+  // What the budget has learned an attempt costs (trained after the first timed attempt).
+  const StepCostModel& model() const { return model_; }
 
   void beginFrame();
   double elapsedMs();  // since beginFrame
