@@ -120,12 +120,11 @@ ContactStage::Outcome AdaptiveStepper::holdInside(
     outcome = contacts.check(attempt, contactSettings, start, candidate_, h, round, true);
     step.contactsDeferred = contacts.deferredCount();
   }
-  if (outcome == ContactStage::Outcome::Clear) {
+  if (outcome == ContactStage::Outcome::Clear)
     step.contactsHeld = count;
-    return outcome;
-  }
-  // Still inside, or an edge through the obstacle: solved again with them, as without a budget.
-  if (outcome != ContactStage::Outcome::NewContacts)
+  // Still inside, or an edge through the obstacle: solved again with them, as without a budget
+  // (a NewContacts outcome already holds them).
+  if (outcome == ContactStage::Outcome::Inside || outcome == ContactStage::Outcome::Crossing)
     return contacts.solveAgainWithEntering(contactSettings, round);
   return outcome;
 }

@@ -263,8 +263,9 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
       unreleased_.push_back(contact.particle);
       return true;
     });
-    // Put back instead of solved again: particles less than their spacing deep (the edges
-    // through the obstacle are theirs, mostly; the caller checks the fixed candidate again).
+    // Put back instead of solved again: particles less than twice their spacing deep (the
+    // edges through the obstacle are theirs, mostly; the caller checks the fixed candidate
+    // again).
     const auto shallow = [&](const ObstacleContact& contact) {
       const double lift = kHeldDepth * contact.thickness - contact.endDistance;  // m
       return !contact.pushesObstacle &&

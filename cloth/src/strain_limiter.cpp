@@ -46,13 +46,11 @@ StrainLimitResult StrainLimiter::apply(const ClothAsset& asset, const std::vecto
   // A side that is off never binds. The projections aim a tolerance inside each bound, so that
   // sweeps that stop within the tolerance of their aim leave the cloth within the bound itself
   // (aimed at the bound, the cape's frames ended at 10.04% for a bound of 10%).
-  const double upper = bounds.maxStretch > 0.0
-                           ? 1.0 + std::max(0.5 * bounds.maxStretch, bounds.maxStretch - settings.tolerance)
-                           : HUGE_VAL;
-  const double lower =
-      bounds.maxCompression > 0.0
-          ? 1.0 - std::max(0.5 * bounds.maxCompression, bounds.maxCompression - settings.tolerance)
-          : 0.0;
+  const auto aim = [&](double bound) {
+    return std::max(0.5 * bound, bound - settings.tolerance);
+  };
+  const double upper = bounds.maxStretch > 0.0 ? 1.0 + aim(bounds.maxStretch) : HUGE_VAL;
+  const double lower = bounds.maxCompression > 0.0 ? 1.0 - aim(bounds.maxCompression) : 0.0;
 
   // How far a direction lies outside its bounds, relative to its rest length (0: inside).
   const auto excess = [&](double length, int axis) {

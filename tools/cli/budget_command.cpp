@@ -123,8 +123,8 @@ Figures figuresOf(const Trace& run, const Trace* reference, int firstFrame = 1) 
 }
 
 void printRow(const std::string& name, double budget, const Figures& f) {
-  std::printf("%-14s %6.2f %8.3f %8.3f %8.3f %8.3f %5d/%-4d %5.1f%% %7.4f %5d %6d %7.2f %8.3f %7d "
-              "%9.2e %9.2e\n",
+  std::printf("%-14s %6.2f %8.3f %8.3f %8.3f %8.3f %5d/%-4d %5.1f%% %7.4f %5d %6d %7.2f %8.3f "
+              "%7d %9.2e %9.2e\n",
               name.c_str(), budget, f.median, f.p99, f.worst, f.oneStep, f.over, f.counted,
               f.counted > 0 ? 100.0 * (f.counted - f.over) / f.counted : 0.0, f.maxStrain,
               f.penetrations, f.failed, f.stepsPerFrame, f.solveErrorMax, f.refused, f.rmsMean,
@@ -133,7 +133,8 @@ void printRow(const std::string& name, double budget, const Figures& f) {
 
 nlohmann::json toJson(const std::string& name, double budget, const Figures& f) {
   return {{"case", name},        {"budget_ms", budget},        {"median_ms", f.median},
-          {"p99_ms", f.p99},     {"max_ms", f.worst},          {"one_step_ms", f.oneStep},          {"frames_over", f.over},
+          {"p99_ms", f.p99},     {"max_ms", f.worst},          {"one_step_ms", f.oneStep},
+          {"frames_over", f.over},
           {"frames", f.counted}, {"max_strain", f.maxStrain}, {"penetrations", f.penetrations},
           {"failed", f.failed},  {"steps_per_frame", f.stepsPerFrame},
           {"solve_error_max", f.solveErrorMax}, {"subdivisions_refused", f.refused},
@@ -169,9 +170,9 @@ int budgetCommand(const std::vector<std::string>& list) {
   const std::string samplesDirectory = "samples/";
   const std::vector<BudgetCase> cases = {
       {"cape", samplesDirectory + "cape/cape.json", 0, 1.0},
-      // The 1 ms is barely above what one step of the cape costs here (about 0.85 ms
-      // at the three iterations the budget allows): a budget with room for the noise of the
-      // machine's clock shows what the controller keeps.
+      // The 1 ms is at or below what one step of the cape costs here (0.85-1.33 ms at
+      // the three iterations the budget allows, as the machine's speed varies): a budget with
+      // room for the noise of the machine's clock shows what the controller keeps.
       {"cape", samplesDirectory + "cape/cape.json", 0, 1.5},
       {"flag", samplesDirectory + "flag/flag.json", 0, 1.0},
       {"skirt", samplesDirectory + "skirt/skirt.json", 0, 2.5},
@@ -186,8 +187,8 @@ int budgetCommand(const std::vector<std::string>& list) {
                 "'over' and 'kept' count by it, the ms columns are CPU time\n",
                 options.workClock->first, options.workClock->second);
   std::printf("%-14s %6s %8s %8s %8s %8s %10s %6s %7s %5s %6s %7s %8s %7s %9s %9s\n", "case",
-              "budget", "median", "p99", "max", "1 step", "over", "kept", "strain", "pen", "failed", "steps/f",
-              "solve err", "refused", "rms mean", "rms max");
+              "budget", "median", "p99", "max", "1 step", "over", "kept", "strain", "pen", "failed",
+              "steps/f", "solve err", "refused", "rms mean", "rms max");
   bool sound = true;
   Figures capeFree;  // the first case's reference: the unbudgeted cape of the targets below
   Trace free;  // the unbudgeted reference, run once for the cases of one scene in a row

@@ -43,7 +43,8 @@ void printUsage(std::FILE* stream) {
                "      the frame budget's benchmark, from the repository's root: the samples with\n"
                "      and without a budget, a hitch in the budgeted cape, step counts\n"
                "  largesteps help\n"
-               "scene flags (run, profile and bench; --budget, --hitch and --work-clock not for bench):\n%s"
+               "scene flags (run, profile and bench; --budget, --hitch and --work-clock not for\n"
+               "bench):\n%s"
                "SCENE is a built-in scene or a scene file (.json, docs/scene_format.md).\n"
                "scenes:\n",
                largesteps::tools::kSceneFlagsHelp);

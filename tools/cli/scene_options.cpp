@@ -1,6 +1,8 @@
 #include "scene_options.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <iterator>
 
 namespace largesteps::tools {
 
@@ -151,15 +153,14 @@ bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
   } else {
     return false;
   }
-  // What a scene file decides for itself: these flags shape built-in scenes only.
-  static const char* const builtInOnly[] = {
-      "--res",        "--integrator",     "--stiffness-scale", "--tolerance", "--preconditioner",
-      "--stopping",   "--paper-solver",   "--warm-start",      "--max-iterations",
-      "--max-halvings", "--fixed-steps",  "--self-contact",    "--thickness", "--friction",
-      "--slope",      "--uncoupled",      "--stretch-limit"};
-  for (const char* name : builtInOnly) {
-    if (flag == name) conditions.builtInOnly.push_back(flag);
-  }
+  // The flags that reach a scene file's cloths; every other one shapes built-in scenes only (a
+  // scene file decides it for itself), so a flag added above is refused for files until it is
+  // made to reach them and named here.
+  static const char* const reachFiles[] = {
+      "--budget", "--hitch", "--work-clock", "--max-stretch", "--max-compression",
+      "--frames", "--fps",   "--threads"};
+  if (std::find(std::begin(reachFiles), std::end(reachFiles), flag) == std::end(reachFiles))
+    conditions.builtInOnly.push_back(flag);
   return true;
 }
 

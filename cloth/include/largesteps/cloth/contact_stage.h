@@ -60,13 +60,13 @@ class ContactStage {
   // an obstacle's margin but stayed outside its shape (nothing inside it, nothing through it)
   // are held from the next step instead of solving this one again, as released particles that
   // come back always are; deferredCount() says how many the last check deferred. When the
-  // only other fault is particles inside an obstacle's shape, each by less than half its
+  // only other fault is particles inside an obstacle's shape, each by less than twice its
   // spacing and none on a body the cloth pushes, the outcome is Inside.
   Outcome check(const StepInputs& inputs, const ContactSettings& settings, const ClothState& start,
                 const ClothState& candidate, double stepSize, int round,
                 bool deferIfOutside = false);
   int deferredCount() const { return deferred_; }
-  // After Inside, the cheaper fix for the particles inside: each is put back at half the
+  // After Inside, the cheaper fix for the particles inside: each is put back at 0.75 of the
   // obstacle's thickness along the normal at its end position, its velocity into the obstacle
   // taken away (an inelastic contact), and held from the next step. `held` gets a plane
   // constraint for each, which strain limiting must respect; the caller limits the strain
