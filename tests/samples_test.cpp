@@ -161,10 +161,12 @@ TEST_CASE("cape: on a 1 ms budget, particles the legs push inside are put back i
   // time for a re-solve: the particles are put back at the leg's surface and held
   // (ContactStage::holdInside), and the frame stays within budget. Nothing may be given up for
   // it: no particle inside the character, strain within the 10% bound, the pins exact. Solving
-  // again instead, 17 of the 418 frames after the first went over (9 with the fix). Under a
-  // clock that every frame overruns (1.2 ms an attempt) every contact takes the cheaper fixes;
-  // no frame may then need more than a few attempts (putting particles back at 0.9 of the
-  // thickness once drove a frame to the smallest step, 45 attempts).
+  // again instead, 17 of the 418 frames after the first went over; 9 putting back only the
+  // particles inside, whose edges to neighbours just outside still passed through an arm; 4
+  // lifting those neighbours with them. Under a clock that every frame overruns (1.2 ms an
+  // attempt) every contact takes the cheaper fixes; no frame may then need more than a few
+  // attempts (putting particles back at 0.9 of the thickness once drove a frame to the
+  // smallest step, 45 attempts).
   const int frames = 210;
   int over = 0, putBack = 0, mostAttempts = 0;
   for (const double msPerAttempt : {0.5, 0.6, 1.2}) {
@@ -184,8 +186,8 @@ TEST_CASE("cape: on a 1 ms budget, particles the legs push inside are put back i
   }
   CAPTURE(over, putBack, mostAttempts);
   CHECK(putBack > 0);
-  CHECK(over <= 12);  // 2.9% (the issue asks 1% of a real clock; the bench reports that)
-  CHECK(mostAttempts <= 4);
+  CHECK(over <= 5);  // 1.2% (the issue asks 1% of a real clock; the bench reports that)
+  CHECK(mostAttempts <= 3);
 }
 
 TEST_CASE("cape: a 250 ms frame on a 1 ms budget takes a few large steps and leaves the cape "

@@ -252,6 +252,7 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
     // that keeps the explicit coupling calm (the hammock's box was thrown without it).
     // Under a budget that cannot pay for the re-solve, the same goes for any particle that
     // entered the margin and stayed outside the shape.
+    nearSurface_.clear();
     std::erase_if(entering_, [&](const ObstacleContact& contact) {
       if (contact.endDistance < 0.0 || contact.pushesObstacle)
         return false;
@@ -261,6 +262,7 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
         ++deferred_;
       }
       unreleased_.push_back(contact.particle);
+      nearSurface_.push_back(contact);
       return true;
     });
     // Put back instead of solved again: particles less than twice their spacing deep (the
@@ -271,8 +273,11 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
       return !contact.pushesObstacle &&
              lift * lift <= 4.0 * inputs.asset.lumpedAreas()[contact.particle];
     };
-    if (deferIfOutside && !entering_.empty() &&
-        std::all_of(entering_.begin(), entering_.end(), shallow))
+    // Also when nothing is inside but an edge between particles near the surface passes
+    // through (a chord of a thin limb: on the cape's arms, edges 4 cm long between particles
+    // 1.5 and 4.6 mm out dipped 5.6 mm in), which lifting those particles clears.
+    const bool liftable = !entering_.empty() || (edgesThrough > 0 && !nearSurface_.empty());
+    if (deferIfOutside && liftable && std::all_of(entering_.begin(), entering_.end(), shallow))
       return Outcome::Inside;
     if (!entering_.empty() && round < settings.maxContactRounds)
       return solveAgainWithEntering(settings, round);
@@ -307,6 +312,14 @@ ContactStage::Outcome ContactStage::solveAgainWithEntering(const ContactSettings
 
 int ContactStage::holdInside(ClothState& candidate, std::vector<ParticleConstraint>& held) {
   heldInside_ = entering_;
+  // The particles the check let stay in the margin nearer than the put-back depth are lifted
+  // with them: an edge from a put-back particle to one just outside the surface still passes
+  // through a thin limb (the cape's arms), and such a step was solved again.
+  for (const ObstacleContact& contact : nearSurface_) {
+    if (contact.endDistance < kHeldDepth * contact.thickness)
+      heldInside_.push_back(contact);
+  }
+  nearSurface_.clear();
   for (const ObstacleContact& contact : heldInside_) {
     const Index p = contact.particle;
     const Vector3& normal = contact.endNormal;

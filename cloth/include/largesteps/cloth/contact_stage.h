@@ -39,8 +39,9 @@ namespace largesteps::cloth {
 
 class ContactStage {
  public:
-  // Inside: only particles inside an obstacle's shape are wrong with the candidate, and the
-  // caller asked for the cheaper fix (check's `deferIfOutside`): holdInside() puts them back.
+  // Inside: only particles inside an obstacle's shape, or edges through it between particles
+  // in its margin, are wrong with the candidate, and the caller asked for the cheaper fix
+  // (check's `deferIfOutside`): holdInside() puts them back.
   enum class Outcome { Clear, NewContacts, Inside, Crossing };
 
   void setObstacles(ObstacleCollider* obstacles) { obstacles_ = obstacles; }
@@ -61,14 +62,16 @@ class ContactStage {
   // are held from the next step instead of solving this one again, as released particles that
   // come back always are; deferredCount() says how many the last check deferred. When the
   // only other fault is particles inside an obstacle's shape, each by less than twice its
-  // spacing and none on a body the cloth pushes, the outcome is Inside.
+  // spacing and none on a body the cloth pushes, or edges through the shape between particles
+  // in the margin, the outcome is Inside.
   Outcome check(const StepInputs& inputs, const ContactSettings& settings, const ClothState& start,
                 const ClothState& candidate, double stepSize, int round,
                 bool deferIfOutside = false);
   int deferredCount() const { return deferred_; }
-  // After Inside, the cheaper fix for the particles inside: each is put back at 0.75 of the
-  // obstacle's thickness along the normal at its end position, its velocity into the obstacle
-  // taken away (an inelastic contact), and held from the next step. `held` gets a plane
+  // After Inside, the cheaper fix for the particles inside and for those the check let stay in
+  // the margin nearer than the same depth: each is put back at 0.75 of the obstacle's
+  // thickness along the normal at its end position, its velocity into the obstacle taken away
+  // (an inelastic contact), and held from the next step. `held` gets a plane
   // constraint for each, which strain limiting must respect; the caller limits the strain
   // again and checks the candidate once more. Returns how many were put back.
   int holdInside(ClothState& candidate, std::vector<ParticleConstraint>& held);
@@ -130,6 +133,9 @@ class ContactStage {
   // Added by check for the retries of the same step.
   std::vector<ObstacleContact> forced_, entering_;
   std::vector<ObstacleContact> heldInside_;  // the particles holdInside put back
+  // Those the last check let stay in an obstacle's margin (deferred or released): holdInside
+  // lifts the ones nearer than its depth too.
+  std::vector<ObstacleContact> nearSurface_;
   std::vector<ContactSpring> crossingSprings_;
 
   // The attempt's inputs.
