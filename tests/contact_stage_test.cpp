@@ -313,3 +313,100 @@ TEST_CASE("a layer lying on another that lies on the floor rests a thickness abo
   CHECK(last.crossingRejections == 0);
   CHECK(last.steps == 1);
 }
+
+namespace {
+
+// A collider whose check reports what the test scripts: particles that ended in its margin
+// and a number of cloth edges through its shape (a thin limb between particles).
+class ScriptedObstacle final : public ObstacleCollider {
+ public:
+  std::vector<ObstacleContact> entering;
+  int edgesThrough = 0;
+  void findContacts(const ClothAsset&, const Vector&, double, double,
+                    std::vector<ObstacleContact>&, std::vector<ContactSpring>&) override {}
+  int checkStep(const ClothAsset&, const Vector&, const Vector&, double, double,
+                const std::vector<char>&, std::vector<ObstacleContact>& found) override {
+    found.insert(found.end(), entering.begin(), entering.end());
+    return edgesThrough;
+  }
+  int countPenetrations(const Vector&, double) override { return 0; }
+  void addImpulse(int, const Vector3&, const Vector3&) override {}
+};
+
+ObstacleContact inMargin(Index particle, double endDistance, const Vector3& endNormal) {
+  ObstacleContact contact;
+  contact.particle = particle;
+  contact.normal = Vector3::UnitY();  // the side it came from
+  contact.endNormal = endNormal;
+  contact.distance = 0.02;
+  contact.endDistance = endDistance;
+  contact.thickness = 0.01;
+  contact.obstacle = 0;
+  return contact;
+}
+
+}  // namespace
+
+TEST_CASE("under a tight budget, an edge through an obstacle between particles in its margin "
+          "is fixed by lifting them only when one can be lifted",
+          "[contact][budget]") {
+  // The cheaper fix of a budget that cannot pay for a re-solve (ContactStage::holdInside): an
+  // edge through a thin limb between particles just outside it is cleared by lifting those
+  // nearer than 0.75 of the thickness, on the side they came from. When none can be lifted,
+  // the edge is still through the limb: the check must say Crossing, never let it pass.
+  ClothSettings settings;
+  settings.threads = 1;
+  const Cloth cloth(ClothAsset::fromMesh(makeGridSheet(4, 0.3, 0.3, Vector3::Zero(),
+                                                       Vector3::UnitZ())),
+                    settings);
+  const ForceModel forces = ForceModel::fromMaterial(ClothMaterial{});
+  const Vector zero = Vector::Zero(3 * cloth.asset().particleCount());
+  const std::vector<ParticleConstraint> none;
+  const PcgSettings solver;
+  // The asset, forces, masses, external force, constraints, y, solver, threads, contact
+  // terms, air and strain bounds of a step.
+  const StepInputs inputs{
+      cloth.asset(), forces, cloth.masses(), zero, none, zero, solver, 1, nullptr, nullptr,
+      StrainBounds{}};
+  const ContactSettings contactSettings;
+  const ClothState start = cloth.state();
+  const auto checked = [&](const ObstacleContact& contact, ClothState& candidate,
+                           ContactStage& stage) {
+    ScriptedObstacle obstacle;
+    obstacle.entering = {contact};
+    obstacle.edgesThrough = 1;
+    stage.setObstacles(&obstacle);
+    stage.detect(inputs, contactSettings, start);
+    const ContactStage::Outcome outcome =
+        stage.check(inputs, contactSettings, start, candidate, 0.01, 0, true);
+    stage.setObstacles(nullptr);
+    return outcome;
+  };
+  const Index p = 5;
+  SECTION("a particle 3 mm out, on its side, is lifted to 7.5 mm") {
+    ContactStage stage;
+    ClothState candidate = start;
+    REQUIRE(checked(inMargin(p, 0.003, Vector3::UnitY()), candidate, stage) ==
+            ContactStage::Outcome::Inside);
+    std::vector<ParticleConstraint> held;
+    const Vector3 before = particle(candidate.positions, p);
+    CHECK(stage.holdInside(candidate, held) == 1);
+    CHECK((particle(candidate.positions, p) - before - Vector3(0.0, 0.0045, 0.0)).norm() < 1e-12);
+    REQUIRE(held.size() == 1);
+    CHECK(held[0].particle == p);
+    CHECK(held[0].kind == ConstraintKind::Plane);
+  }
+  SECTION("a particle 8 mm out is not lifted, and the edge through is a crossing") {
+    ContactStage stage;
+    ClothState candidate = start;
+    CHECK(checked(inMargin(p, 0.008, Vector3::UnitY()), candidate, stage) ==
+          ContactStage::Outcome::Crossing);
+  }
+  SECTION("a particle past the limb (its end normal against the side it came from) is not "
+          "lifted out on the far side") {
+    ContactStage stage;
+    ClothState candidate = start;
+    CHECK(checked(inMargin(p, 0.003, -Vector3::UnitY()), candidate, stage) ==
+          ContactStage::Outcome::Crossing);
+  }
+}

@@ -15,6 +15,15 @@ namespace {
 // into the other's margin and every size crossed); solving again instead, 46.
 constexpr double kHeldDepth = 0.75;
 
+// Whether holdInside lifts a particle that ended in an obstacle's margin, outside its shape:
+// when it is nearer than the put-back depth, and on the side it came from (its normal at the
+// end agrees with the one at the start: a particle that went past a thin limb is not lifted out
+// on the far side).
+bool lifted(const ObstacleContact& contact) {
+  return contact.endDistance < kHeldDepth * contact.thickness &&
+         contact.normal.dot(contact.endNormal) > 0.0;
+}
+
 // An obstacle-edge spring gives way by at most this share of its rest gap (the obstacle's
 // thickness) under the load of the last step (see inputsFor).
 constexpr double kEdgeLoadGive = 0.5;
@@ -276,7 +285,9 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
     // Also when nothing is inside but an edge between particles near the surface passes
     // through (a chord of a thin limb: on the cape's arms, edges 4 cm long between particles
     // 1.5 and 4.6 mm out dipped 5.6 mm in), which lifting those particles clears.
-    const bool liftable = !entering_.empty() || (edgesThrough > 0 && !nearSurface_.empty());
+    const bool liftable =
+        !entering_.empty() ||
+        (edgesThrough > 0 && std::any_of(nearSurface_.begin(), nearSurface_.end(), lifted));
     if (deferIfOutside && liftable && std::all_of(entering_.begin(), entering_.end(), shallow))
       return Outcome::Inside;
     if (!entering_.empty() && round < settings.maxContactRounds)
@@ -316,7 +327,7 @@ int ContactStage::holdInside(ClothState& candidate, std::vector<ParticleConstrai
   // with them: an edge from a put-back particle to one just outside the surface still passes
   // through a thin limb (the cape's arms), and such a step was solved again.
   for (const ObstacleContact& contact : nearSurface_) {
-    if (contact.endDistance < kHeldDepth * contact.thickness)
+    if (lifted(contact))
       heldInside_.push_back(contact);
   }
   nearSurface_.clear();
