@@ -88,6 +88,12 @@ std::shared_ptr<const ClothAsset> ClothAsset::fromMesh(const TriangleMesh& mesh)
   asset->pattern_ = std::make_shared<const BlockSparsityPattern>(
       BlockSparsityPattern::fromPairs(asset->particleCount_, couplings));
   const BlockSparsityPattern& pattern = *asset->pattern_;
+  asset->transposeSlots_.resize(static_cast<std::size_t>(pattern.slotCount()));
+  for (Index row = 0; row < pattern.rows; ++row) {
+    for (Index slot = pattern.rowStart[row]; slot < pattern.rowStart[row + 1]; ++slot)
+      asset->transposeSlots_[static_cast<std::size_t>(slot)] =
+          pattern.findSlot(pattern.columns[slot], row);
+  }
   for (TriangleConstants& triangle : asset->triangles_) {
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b)

@@ -92,7 +92,9 @@ struct RowRange {
   bool owns(Index row) const { return row >= first && row < end; }
 };
 
-// One triangle's contribution to the owned rows of b and, when `values` is not null, of A.
+// One triangle's contribution to the owned rows of b and, when `values` is not null, to the
+// owned blocks of A on and above the diagonal (the ones below are copied from these afterwards,
+// mirrorLowerBlocks): of a pair of corners, the block in the row of the smaller particle index.
 void addTriangle(const TriangleConstants& triangle, const TriangleContribution& contribution,
                  const RowRange& rows, double* values, Vector& rightHandSide) {
   const auto& corners = triangle.particles;
@@ -107,26 +109,30 @@ void addTriangle(const TriangleConstants& triangle, const TriangleContribution& 
   if (own1) particle(rightHandSide, corners[1]) += contribution.rightHandSide[0];
   if (own2) particle(rightHandSide, corners[2]) += contribution.rightHandSide[1];
   if (values == nullptr) return;
-  // Corner 0's blocks by the zero sums, as cornerZeroBlocks (membrane_element.h) has them.
+  // Corner 0's blocks by the zero sums, as cornerZeroBlocks (membrane_element.h) has them; of
+  // each pair the one above the diagonal, which is the other's transpose to the last bit.
   const double* b11 = contribution.block11.data();
   const double* b12 = contribution.block12.data();
   const double* b21 = contribution.block21.data();
   const double* b22 = contribution.block22.data();
   const auto& slots = triangle.slots;
-  if (own0) {
-    addCornerZero(values + 9 * slots[0], contribution);
-    subtractSum(values + 9 * slots[1], b11, b21);
-    subtractSum(values + 9 * slots[2], b12, b22);
-  }
-  if (own1) {
+  if (own0) addCornerZero(values + 9 * slots[0], contribution);
+  if (own1) addBlock(values + 9 * slots[4], b11);
+  if (own2) addBlock(values + 9 * slots[8], b22);
+  if (corners[0] < corners[1]) {
+    if (own0) subtractSum(values + 9 * slots[1], b11, b21);
+  } else if (own1) {
     subtractSum(values + 9 * slots[3], b11, b12);
-    addBlock(values + 9 * slots[4], b11);
-    addBlock(values + 9 * slots[5], b12);
   }
-  if (own2) {
+  if (corners[0] < corners[2]) {
+    if (own0) subtractSum(values + 9 * slots[2], b12, b22);
+  } else if (own2) {
     subtractSum(values + 9 * slots[6], b21, b22);
+  }
+  if (corners[1] < corners[2]) {
+    if (own1) addBlock(values + 9 * slots[5], b12);
+  } else if (own2) {
     addBlock(values + 9 * slots[7], b21);
-    addBlock(values + 9 * slots[8], b22);
   }
 }
 
@@ -142,8 +148,8 @@ void addBend(const BendConstants& bend, const BendContribution& contribution, co
     if (own[a]) particle(rightHandSide, corners[a]) -= contribution.rightHandSide * gradient[a];
   }
   if (values == nullptr) return;
-  // Block (a, b) = (scale g_a) g_b^T, computed once for a < b and added as block (b, a)
-  // transposed; the diagonal blocks mirror their upper triangle.
+  // Block (a, b) = (scale g_a) g_b^T, computed once for a < b; the diagonal blocks mirror
+  // their upper triangle.
   const double scale = contribution.matrixScale;
   const Vector3 scaled[4] = {scale * gradient[0], scale * gradient[1], scale * gradient[2],
                              scale * gradient[3]};
@@ -156,17 +162,38 @@ void addBend(const BendConstants& bend, const BendContribution& contribution, co
                              upper12,     upper02, upper12, s[2] * g[2]};
     addBlock(values + 9 * bend.slots[a * 4 + a], block);
   };
+  // Of a pair, only the block above the diagonal (in the row of the smaller particle index).
   const auto pair = [&](int a, int b) {
-    if (!own[a] && !own[b]) return;
+    const bool upper = corners[a] < corners[b];
+    if (!own[upper ? a : b]) return;
     const double* s = scaled[a].data();
     const double* g = gradient[b].data();
     const double block[9] = {s[0] * g[0], s[0] * g[1], s[0] * g[2], s[1] * g[0], s[1] * g[1],
                              s[1] * g[2], s[2] * g[0], s[2] * g[1], s[2] * g[2]};
-    if (own[a]) addBlock(values + 9 * bend.slots[a * 4 + b], block);
-    if (own[b]) addTransposedBlock(values + 9 * bend.slots[b * 4 + a], block);
+    if (upper)
+      addBlock(values + 9 * bend.slots[a * 4 + b], block);
+    else
+      addTransposedBlock(values + 9 * bend.slots[b * 4 + a], block);
   };
   diagonal(0), diagonal(1), diagonal(2), diagonal(3);
   pair(0, 1), pair(0, 2), pair(0, 3), pair(1, 2), pair(1, 3), pair(2, 3);
+}
+
+// Copies into every block below the diagonal of the owned rows the transpose of its partner
+// above, which the elements filled: the sums the lower blocks would have gathered are the same
+// numbers transposed, added in the same element order, so A is what adding both halves gave,
+// to the last bit, for a third fewer block updates.
+void mirrorLowerBlocks(const BlockSparsityPattern& pattern, const std::vector<Index>& transposes,
+                       const RowRange& rows, double* values) {
+  for (Index row = rows.first; row < rows.end; ++row) {
+    for (Index slot = pattern.rowStart[row]; slot < pattern.diagonalSlot[row]; ++slot) {
+      const double* upper = values + 9 * transposes[static_cast<std::size_t>(slot)];
+      double* lower = values + 9 * slot;
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) lower[3 * i + j] = upper[3 * j + i];
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -207,8 +234,9 @@ void assembleSystem(const ClothAsset& asset, const ElementBuffers& buffers,
 
   // Each thread owns a range of rows (particles) and adds, in ascending element order, the
   // contributions of every element to its own rows only: no two threads write the same block or
-  // entry of b, and every sum is taken in element order, the same for any thread count. A block
-  // (b, a) is added as the transpose of block (a, b), so A is symmetric to the last bit.
+  // entry of b, and every sum is taken in element order, the same for any thread count. Only
+  // blocks on and above the diagonal are added; those below are their transposes, copied
+  // after, so A is symmetric to the last bit.
   const auto& triangles = asset.triangles();
   const auto& bends = asset.bends();
   parallelRanges(threads, n, [&](Index firstRow, Index endRow) {
@@ -219,6 +247,12 @@ void assembleSystem(const ClothAsset& asset, const ElementBuffers& buffers,
     for (std::size_t e = 0; e < bends.size(); ++e) {
       addBend(bends[e], buffers.bends[e], rows, values, rightHandSide);
     }
+  });
+  if (values == nullptr) return;
+  // Every upper block is complete before any row copies from it.
+  parallelRanges(threads, n, [&](Index firstRow, Index endRow) {
+    mirrorLowerBlocks(matrix->pattern(), asset.transposeSlots(), RowRange{firstRow, endRow},
+                      values);
   });
 }
 

@@ -68,6 +68,9 @@ class ClothAsset {
   // Mass is density times this (the paper's section 2.1).
   const std::vector<double>& lumpedAreas() const { return lumpedAreas_; }
   const std::shared_ptr<const BlockSparsityPattern>& pattern() const { return pattern_; }
+  // For every slot of the pattern, the slot of its transpose: the assembly adds the elements'
+  // blocks on and above the diagonal only and copies the ones below from these.
+  const std::vector<Index>& transposeSlots() const { return transposeSlots_; }
   double totalRestArea() const;
 
  private:
@@ -78,6 +81,7 @@ class ClothAsset {
   std::vector<BendConstants> bends_;
   std::vector<std::array<Index, 2>> edges_;
   std::vector<double> lumpedAreas_;
+  std::vector<Index> transposeSlots_;
   std::shared_ptr<const BlockSparsityPattern> pattern_;
 };
 
