@@ -5,6 +5,7 @@ add_library(largesteps_cloth
   src/aerodynamics.cpp
   src/aggregation.cpp
   src/bend_energy.cpp
+  src/quadratic_bend_energy.cpp
   src/block_sparse_matrix.cpp
   src/cloth.cpp
   src/cloth_asset.cpp

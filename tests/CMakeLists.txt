@@ -16,6 +16,7 @@ target_link_libraries(largesteps_test_support INTERFACE largesteps::cloth)
 largesteps_add_test(membrane_energy_test membrane_energy_test.cpp)
 largesteps_add_test(membrane_element_test membrane_element_test.cpp)
 largesteps_add_test(bend_energy_test bend_energy_test.cpp)
+largesteps_add_test(quadratic_bend_energy_test quadratic_bend_energy_test.cpp)
 largesteps_add_test(element_invariants_test element_invariants_test.cpp)
 largesteps_add_test(aerodynamics_test aerodynamics_test.cpp)
 

@@ -133,6 +133,7 @@ TEST_CASE("a scene file with every key set loads every value as written", "[scen
   CHECK(m.stretchStiffness == 3000.0);
   CHECK(m.shearStiffness == 300.0);
   CHECK(m.bendStiffness == 0.002);
+  CHECK(m.bendModel == cloth::BendModel::Quadratic);
   CHECK(m.stretchDampingRatio == 0.01);
   CHECK(m.shearDampingRatio == 0.03);
   CHECK(m.bendDampingRatio == 0.04);
@@ -265,6 +266,8 @@ TEST_CASE("each kind of bad scene file names the file, the key path and what was
        "cloths[0].mesh.resolution", "2..1024"},
       {"unknown-choice", R"({"cloths": [{"solver": {"integrator": "rk4"}}]})",
        "cloths[0].solver.integrator", "\"implicit\" or \"explicit\""},
+      {"unknown-bend-model", R"({"cloths": [{"material": {"bendModel": "cubic"}}]})",
+       "cloths[0].material.bendModel", "\"angle\" or \"quadratic\""},
       {"comment-not-text", R"({"comment": 5})", "comment", "a string"},
       {"colour-out-of-range", R"({"bodies": [{"colour": [1, 2, 0]}]})", "bodies[0].colour",
        "[0, 1]"},

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "largesteps/cloth/quadratic_bend_energy.h"
+
 namespace largesteps::cloth {
 namespace {
 
@@ -76,6 +78,19 @@ std::shared_ptr<const ClothAsset> ClothAsset::fromMesh(const TriangleMesh& mesh)
       const double areas = asset->triangles_[found->second.triangle].restArea + constants.restArea;
       bend.energyScale = edgeLength * edgeLength / areas;
       bend.restAngle = 0.0;
+      // Each wing's corners in its own triangle's rest plane.
+      const auto restOf = [&](std::size_t triangle, Index p) {
+        for (int c = 0; c < 3; ++c) {
+          if (mesh.triangles[triangle][c] == p)
+            return mesh.restCoordinates[triangle][c];
+        }
+        return Vector2(0.0, 0.0);  // not reached: p is a corner of the triangle
+      };
+      const auto wingA = static_cast<std::size_t>(found->second.triangle);
+      bend.curvatureWeights = quadraticBendWeights(
+          {restOf(wingA, x0), restOf(wingA, x1), restOf(wingA, bend.particles[2])},
+          {restOf(t, x0), restOf(t, x1), restOf(t, opposite)});
+      bend.curvatureScale = 1.0 / areas;
       asset->bends_.push_back(bend);
       couplings.emplace_back(found->second.opposite, opposite);
       openEdges.erase(found);
@@ -99,10 +114,15 @@ std::shared_ptr<const ClothAsset> ClothAsset::fromMesh(const TriangleMesh& mesh)
       for (int b = 0; b < 3; ++b)
         triangle.slots[a * 3 + b] = pattern.findSlot(triangle.particles[a], triangle.particles[b]);
   }
+  asset->bendWeights_.assign(static_cast<std::size_t>(pattern.slotCount()), 0.0);
   for (BendConstants& bend : asset->bends_) {
-    for (int a = 0; a < 4; ++a)
-      for (int b = 0; b < 4; ++b)
+    for (int a = 0; a < 4; ++a) {
+      for (int b = 0; b < 4; ++b) {
         bend.slots[a * 4 + b] = pattern.findSlot(bend.particles[a], bend.particles[b]);
+        asset->bendWeights_[static_cast<std::size_t>(bend.slots[a * 4 + b])] +=
+            bend.curvatureScale * bend.curvatureWeights[a] * bend.curvatureWeights[b];
+      }
+    }
   }
   return asset;
 }

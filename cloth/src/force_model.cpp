@@ -10,13 +10,17 @@ ForceModel ForceModel::fromMaterial(const ClothMaterial& material) {
                    material.stretchDampingRatio * material.stretchStiffness, material.stretchU,
                    material.stretchV};
   model.shear = {material.shearStiffness, material.shearDampingRatio * material.shearStiffness};
+  model.bendModel = material.bendModel;
   model.bend = {material.bendStiffness, material.bendDampingRatio * material.bendStiffness};
+  model.quadraticBend = {material.bendStiffness,
+                         material.bendDampingRatio * material.bendStiffness};
   return model;
 }
 
 void ElementBuffers::resize(const ClothAsset& asset) {
   triangles.resize(asset.triangles().size());
   bends.resize(asset.bends().size());
+  bendDamping.resize(asset.bends().size());
 }
 
 std::pair<Vector3, Vector3> deformationGradient(const TriangleConstants& triangle,
@@ -196,6 +200,30 @@ void mirrorLowerBlocks(const BlockSparsityPattern& pattern, const std::vector<In
   }
 }
 
+// The quadratic bend energy's part of the owned rows: b_i -= sum_j c_ij u_j and, when `values`
+// is not null, scale c_ij added to the diagonal of block (i, j) on and above the diagonal, with
+// c the constant weights of ClothAsset::bendWeights and u = ElementBuffers::bendLoad.
+void addQuadraticBend(const BlockSparsityPattern& pattern, const std::vector<double>& weights,
+                      const Vector& load, double scale, const RowRange& rows, double* values,
+                      Vector& rightHandSide) {
+  for (Index row = rows.first; row < rows.end; ++row) {
+    Vector3 sum = Vector3::Zero();
+    for (Index slot = pattern.rowStart[row]; slot < pattern.rowStart[row + 1]; ++slot) {
+      const double weight = weights[static_cast<std::size_t>(slot)];
+      sum += weight * particle(load, pattern.columns[slot]);
+      // The blocks below the diagonal are copied from their transposes afterwards.
+      if (values != nullptr && slot >= pattern.diagonalSlot[row]) {
+        double* block = values + 9 * slot;
+        const double diagonal = scale * weight;
+        block[0] += diagonal;
+        block[4] += diagonal;
+        block[8] += diagonal;
+      }
+    }
+    particle(rightHandSide, row) -= sum;
+  }
+}
+
 }  // namespace
 
 void evaluateElements(const ClothAsset& asset, const ForceModel& model, const Vector& positions,
@@ -208,6 +236,34 @@ void evaluateElements(const ClothAsset& asset, const ForceModel& model, const Ve
     evaluateMembraneElements(model.stretch, model.shear, model.hessianMode, triangles, begin, end,
                              positions, velocities, correction, coefficients, buffers.triangles);
   });
+  if (model.bendModel == BendModel::Quadratic) {
+    // The stencils' Hessian is constant: what changes is only the vector it multiplies into b
+    // (quadratic_bend_energy.h), and the scale of its blocks in A.
+    const QuadraticBendEnergy& bend = model.quadraticBend;
+    buffers.bendLoad = (coefficients.forceScale * bend.stiffness) * positions;
+    if (coefficients.correctionScale != 0.0)
+      buffers.bendLoad += (coefficients.correctionScale * bend.stiffness) * correction;
+    buffers.bendMatrixScale = coefficients.dampingScale * bend.dampingCoefficient +
+                              coefficients.stiffnessScale * bend.stiffness;
+    const auto& stencils = asset.bends();
+    parallelFor(threads, static_cast<Index>(stencils.size()), [&](Index begin, Index end) {
+      for (Index e = begin; e < end; ++e) {
+        const BendConstants& stencil = stencils[e];
+        Vector3 condition = Vector3::Zero(), rate = Vector3::Zero();
+        for (int corner = 0; corner < 4; ++corner) {
+          const double weight = stencil.curvatureWeights[corner];
+          condition += weight * particle(positions, stencil.particles[corner]);
+          rate += weight * particle(velocities, stencil.particles[corner]);
+        }
+        buffers.bendDamping[e] =
+            coefficients.forceScale *
+            quadraticBendDamping(condition, rate,
+                                 bend.dampingCoefficient * stencil.curvatureScale);
+      }
+    });
+    return;
+  }
+  buffers.bendLoad.resize(0);
   const auto& bends = asset.bends();
   parallelFor(threads, static_cast<Index>(bends.size()), [&](Index begin, Index end) {
     evaluateBendElements(model.bend, bends, begin, end, positions, velocities, correction,
@@ -239,19 +295,32 @@ void assembleSystem(const ClothAsset& asset, const ElementBuffers& buffers,
   // after, so A is symmetric to the last bit.
   const auto& triangles = asset.triangles();
   const auto& bends = asset.bends();
+  const bool quadraticBend = buffers.bendLoad.size() == rightHandSide.size();
   parallelRanges(threads, n, [&](Index firstRow, Index endRow) {
     const RowRange rows{firstRow, endRow};
     for (std::size_t t = 0; t < triangles.size(); ++t) {
       addTriangle(triangles[t], buffers.triangles[t], rows, values, rightHandSide);
     }
-    for (std::size_t e = 0; e < bends.size(); ++e) {
-      addBend(bends[e], buffers.bends[e], rows, values, rightHandSide);
+    if (quadraticBend) {
+      addQuadraticBend(*asset.pattern(), asset.bendWeights(), buffers.bendLoad,
+                       buffers.bendMatrixScale, rows, values, rightHandSide);
+      for (std::size_t e = 0; e < bends.size(); ++e) {
+        for (int corner = 0; corner < 4; ++corner) {
+          const Index p = bends[e].particles[corner];
+          if (rows.owns(p))
+            particle(rightHandSide, p) += bends[e].curvatureWeights[corner] * buffers.bendDamping[e];
+        }
+      }
+    } else {
+      for (std::size_t e = 0; e < bends.size(); ++e) {
+        addBend(bends[e], buffers.bends[e], rows, values, rightHandSide);
+      }
     }
   });
   if (values == nullptr) return;
   // Every upper block is complete before any row copies from it.
   parallelRanges(threads, n, [&](Index firstRow, Index endRow) {
-    mirrorLowerBlocks(matrix->pattern(), asset.transposeSlots(), RowRange{firstRow, endRow},
+    mirrorLowerBlocks(*asset.pattern(), asset.transposeSlots(), RowRange{firstRow, endRow},
                       values);
   });
 }
@@ -265,6 +334,13 @@ double internalEnergy(const ClothAsset& asset, const ForceModel& model, const Ve
     energy += model.shear.evaluate(deformation, triangle.restArea, HessianMode::Exact).energy;
   }
   for (const BendConstants& bend : asset.bends()) {
+    if (model.bendModel == BendModel::Quadratic) {
+      energy += model.quadraticBend
+                    .evaluate(gatherStencil(bend, positions), gatherStencil(bend, still),
+                              bend.curvatureWeights, bend.curvatureScale)
+                    .energy;
+      continue;
+    }
     energy += model.bend
                   .evaluate(gatherStencil(bend, positions), gatherStencil(bend, still),
                             bend.energyScale, bend.restAngle)

@@ -156,7 +156,10 @@ StrainLimitResult StrainLimiter::apply(const ClothAsset& asset, const std::vecto
   }
   result.strainAfter = largestStrain(asset, x, rest);
   const double largestBound = std::max(bounds.maxStretch, bounds.maxCompression);
-  if (result.strainAfter > largestBound + 2.0 * settings.tolerance) {
+  // The projections aim a tolerance inside the bounds, so sweeps that converged end within
+  // them; sweeps that ran out end outside, and that is not kept (the bounds are never traded:
+  // with twice the tolerance let through, the cape kept frames at 10.13% for a 10% bound).
+  if (result.strainAfter > largestBound * (1.0 + 1e-12)) {
     // The sweeps did not bring the cloth within its bounds: a cloth far outside them as a whole,
     // whose corrections pile up where the constraints fight (next to pins) and leave it
     // distorted elsewhere. Keep what the step gave, and let the stepper judge it (it halves the

@@ -45,6 +45,10 @@ cloth::ClothMaterial readMaterial(const Value& value) {
     d.bendDampingRatio = ratios.number("bend", d.bendDampingRatio, Range::nonNegative("s"));
     ratios.finish();
   }
+  d.bendModel = material.choice("bendModel", d.bendModel == cloth::BendModel::Angle ? 0 : 1,
+                                {"angle", "quadratic"}) == 0
+                    ? cloth::BendModel::Angle
+                    : cloth::BendModel::Quadratic;
   d.stretchU = material.number("stretchU", d.stretchU, Range::positive());
   d.stretchV = material.number("stretchV", d.stretchV, Range::positive());
   d.maxStretch = material.number("maxStretch", d.maxStretch,

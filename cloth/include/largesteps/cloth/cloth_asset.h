@@ -47,6 +47,10 @@ struct BendConstants {
   double energyScale;
   double restAngle;             // rad; zero because the rest shape is the flat (u, v) plane
   std::array<Index, 16> slots;  // matrix slot of block (a, b) at a * 4 + b
+  // The quadratic bend condition's K (dimensionless) and w = 1 / (area A + area B) (1/m^2),
+  // quadratic_bend_energy.h.
+  std::array<double, 4> curvatureWeights;
+  double curvatureScale;
 };
 
 class ClothAsset {
@@ -71,6 +75,10 @@ class ClothAsset {
   // For every slot of the pattern, the slot of its transpose: the assembly adds the elements'
   // blocks on and above the diagonal only and copies the ones below from these.
   const std::vector<Index>& transposeSlots() const { return transposeSlots_; }
+  // For every slot of the pattern, sum over the stencils of w K_a K_b (1/m^2): the quadratic
+  // bend energy's Hessian is k times this, times the identity, in each block
+  // (quadratic_bend_energy.h).
+  const std::vector<double>& bendWeights() const { return bendWeights_; }
   double totalRestArea() const;
 
  private:
@@ -82,6 +90,7 @@ class ClothAsset {
   std::vector<std::array<Index, 2>> edges_;
   std::vector<double> lumpedAreas_;
   std::vector<Index> transposeSlots_;
+  std::vector<double> bendWeights_;
   std::shared_ptr<const BlockSparsityPattern> pattern_;
 };
 

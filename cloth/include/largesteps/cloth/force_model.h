@@ -5,8 +5,9 @@
 // write conflicts:
 //   evaluateElements: per triangle and per bending stencil, the element's contribution in a
 //     compact form (the corner-1 and corner-2 blocks and right-hand sides of a triangle,
-//     membrane_element.h; a gradient and two scalars per stencil, bend_energy.h), written to
-//     that element's own slot of ElementBuffers;
+//     membrane_element.h; a gradient and two scalars per stencil, bend_energy.h, or for the
+//     quadratic bend energy one vector for the whole cloth), written to that element's own slot
+//     of ElementBuffers;
 //   assembleSystem: sums the contributions into the block matrix A and the right-hand side b,
 //     each thread into its own rows and in element order, so the sums come out the same on any
 //     number of threads.
@@ -23,6 +24,7 @@
 #include "largesteps/cloth/material.h"
 #include "largesteps/cloth/membrane_element.h"
 #include "largesteps/cloth/membrane_response.h"
+#include "largesteps/cloth/quadratic_bend_energy.h"
 #include "largesteps/cloth/shear_energy.h"
 #include "largesteps/cloth/stretch_energy.h"
 #include "largesteps/cloth/system_coefficients.h"
@@ -32,7 +34,9 @@ namespace largesteps::cloth {
 struct ForceModel {
   StretchEnergy stretch;
   ShearEnergy shear;
-  BendEnergy bend;
+  BendModel bendModel = BendModel::Angle;
+  BendEnergy bend;                    // used with BendModel::Angle
+  QuadraticBendEnergy quadraticBend;  // with BendModel::Quadratic
   HessianMode hessianMode = HessianMode::PositiveSemidefinite;
 
   static ForceModel fromMaterial(const ClothMaterial& material);
@@ -41,7 +45,15 @@ struct ForceModel {
 // Per-element contributions, sized once per asset.
 struct ElementBuffers {
   std::vector<TriangleContribution> triangles;  // membrane_element.h
-  std::vector<BendContribution> bends;          // bend_energy.h
+  std::vector<BendContribution> bends;          // bend_energy.h, with BendModel::Angle
+  // With BendModel::Quadratic: what the constant bend weights (ClothAsset::bendWeights) multiply
+  // into b, forceScale k x + correctionScale k w (3n, N m s with backward Euler), and into the
+  // diagonal of A's blocks, dampingScale k_d + stiffnessScale k (kg m^2); and per stencil its
+  // damping times forceScale, which each corner a adds to b times K_a (N s,
+  // quadraticBendDamping).
+  Vector bendLoad;
+  double bendMatrixScale = 0.0;
+  std::vector<Vector3> bendDamping;
 
   void resize(const ClothAsset& asset);
 };

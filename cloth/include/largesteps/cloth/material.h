@@ -6,6 +6,12 @@
 
 namespace largesteps::cloth {
 
+// Which bend energy a cloth uses: the paper's angle between the triangles of each interior edge
+// (bend_energy.h), or the condition linear in the positions whose Hessian is constant
+// (quadratic_bend_energy.h): equal for small folds, a fifth of the cost of a small cloth's step
+// cheaper, softer at sharp folds.
+enum class BendModel { Angle, Quadratic };
+
 struct ClothMaterial {
   double density = 0.1;              ///< kg/m^2 of rest area
   double stretchStiffness = 5000.0;  ///< N/m; energy density (k/2)(|w| - b)^2 per m^2 of rest area
@@ -16,6 +22,8 @@ struct ClothMaterial {
   double stretchDampingRatio = 0.02;  ///< s
   double shearDampingRatio = 0.02;    ///< s
   double bendDampingRatio = 0.02;     ///< s
+  // The paper's by default; the game samples take the quadratic one (scene files' "bendModel").
+  BendModel bendModel = BendModel::Angle;
   double stretchU = 1.0;  ///< bu: rest length factor along u (< 1 shrinks, > 1 lengthens)
   double stretchV = 1.0;  ///< bv: rest length factor along v
   // Strain limiting (strain_limiter.h): no step leaves a triangle stretched along u or v by more
