@@ -36,6 +36,7 @@ expect_usage_error "--res expects a whole number from 3 to 256" run hanging-shee
 expect_usage_error "--threads expects a whole number from 0 to 256, got '-1'" run hanging-sheet --threads -1
 expect_usage_error "--threads expects a whole number from 0 to 256, got 'all'" run hanging-sheet --threads all
 expect_usage_error "--preconditioner expects block-jacobi or multigrid, got 'ilu'" run hanging-sheet --preconditioner ilu
+expect_usage_error "--bend-model expects angle or quadratic, got 'cubic'" run hanging-sheet --bend-model cubic
 expect_usage_error "--stopping expects residual or error, got 'energy'" run hanging-sheet --stopping energy
 expect_usage_error "--preconditioner needs a value" run hanging-sheet --preconditioner
 expect_usage_error "--paper-solver is not a bench flag" bench --paper-solver

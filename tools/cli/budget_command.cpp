@@ -29,6 +29,8 @@ struct BudgetCase {
   std::string scene;  // a built-in scene or a scene file
   int resolution = 32;
   double budgetMs = 0.0;
+  // For built-in scenes (a scene file says its own).
+  cloth::BendModel bendModel = cloth::BendModel::Angle;
 };
 
 struct BudgetOptions {
@@ -55,6 +57,7 @@ Trace runTrace(const BudgetCase& c, double budgetMs, int frames,
   options.resolution = c.resolution;
   options.frames = frames;
   options.cloth.threads = 1;
+  options.cloth.material.bendModel = c.bendModel;
   RunConditions conditions;
   conditions.budgetMs = budgetMs;
   conditions.threads = 1;
@@ -236,7 +239,12 @@ int budgetCommand(const std::vector<std::string>& list) {
   }
 
   // Unbudgeted costs and step counts (the cape's from its reference run above).
-  const Figures sheet = figuresOf(runTrace({"hanging 32", "hanging-sheet", 32, 0.0}, 0.0, options.frames), nullptr);
+  const Figures sheet =
+      figuresOf(runTrace({"hanging 32", "hanging-sheet", 32, 0.0}, 0.0, options.frames), nullptr);
+  const Figures quadraticSheet = figuresOf(
+      runTrace({"hanging 32", "hanging-sheet", 32, 0.0, cloth::BendModel::Quadratic}, 0.0,
+               options.frames),
+      nullptr);
   const Trace sphere = runTrace({"drape-sphere 128", "drape-sphere", 128, 0.0}, 0.0, 60);
   const Trace drape = runTrace({"drape", samplesDirectory + "drape/drape.json", 0, 0.0}, 0.0, 0);
   int restSteps = 0, restFrames = 0;
@@ -244,12 +252,13 @@ int budgetCommand(const std::vector<std::string>& list) {
        k < drape.frames.size(); ++k, ++restFrames)
     restSteps += drape.frames[k].steps;
   const Figures sphereFigures = figuresOf(sphere, nullptr);
-  std::printf("\nunbudgeted: cape median %.3f ms; hanging-sheet 32x32 median %.3f ms; drape-sphere "
-              "128x128 %.2f steps a frame (60 frames); the drape sample at rest %.2f steps a frame "
-              "(its last 30 frames)\n",
-              capeFree.median, sheet.median, sphereFigures.stepsPerFrame,
+  std::printf("\nunbudgeted: cape median %.3f ms; hanging-sheet 32x32 median %.3f ms (%.3f with "
+              "the quadratic bend energy); drape-sphere 128x128 %.2f steps a frame (60 frames); "
+              "the drape sample at rest %.2f steps a frame (its last 30 frames)\n",
+              capeFree.median, sheet.median, quadraticSheet.median, sphereFigures.stepsPerFrame,
               restFrames > 0 ? double(restSteps) / restFrames : 0.0);
   json["unbudgeted"] = {{"cape_median_ms", capeFree.median}, {"sheet32_median_ms", sheet.median},
+                        {"sheet32_quadratic_bend_median_ms", quadraticSheet.median},
                         {"drape_sphere_128_steps", sphereFigures.stepsPerFrame},
                         {"drape_rest_steps", restFrames > 0 ? double(restSteps) / restFrames : 0.0}};
   const std::filesystem::path path(options.json);

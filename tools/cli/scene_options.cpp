@@ -13,6 +13,7 @@ const char* const kSceneFlagsHelp =
     "  --fps F               frames per second (the frame is the largest step)\n"
     "  --integrator NAME     implicit (default) or explicit\n"
     "  --stiffness-scale S   multiply the stretch stiffness\n"
+    "  --bend-model M        angle (the paper's, default) or quadratic (material.h)\n"
     "  --tolerance T         relative tolerance of the PCG's stopping rule; what it bounds\n"
     "                        depends on the rule: the estimated error of dv in the mass norm\n"
     "                        (error) or the preconditioned residual against the start's (residual)\n"
@@ -94,6 +95,15 @@ bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
     const std::string name = arguments.value(flag);
     if (!cloth::parseIntegratorKind(name, options.cloth.integrator)) {
       arguments.fail("--integrator expects implicit or explicit, got '" + name + "'");
+    }
+  } else if (flag == "--bend-model") {
+    const std::string name = arguments.value(flag);
+    if (name == "angle") {
+      options.cloth.material.bendModel = cloth::BendModel::Angle;
+    } else if (name == "quadratic") {
+      options.cloth.material.bendModel = cloth::BendModel::Quadratic;
+    } else {
+      arguments.fail("--bend-model expects angle or quadratic, got '" + name + "'");
     }
   } else if (flag == "--stiffness-scale") {
     options.stiffnessScale = arguments.number(flag, 1e-6, 1e9);
