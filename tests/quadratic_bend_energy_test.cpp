@@ -189,6 +189,18 @@ TEST_CASE("quadratic bend: the solver's assembly equals the stencils summed one 
   }
   const auto asset = ClothAsset::fromMesh(mesh);
   const Index n = asset->particleCount();
+  // The weights are symmetric to the last bit, and sum to zero along each row (sum K = 0).
+  const std::vector<double>& weights = asset->bendWeights();
+  const BlockSparsityPattern& pattern = *asset->pattern();
+  for (Index row = 0; row < pattern.rows; ++row) {
+    double rowSum = 0.0, rowScale = 0.0;
+    for (Index slot = pattern.rowStart[row]; slot < pattern.rowStart[row + 1]; ++slot) {
+      REQUIRE(weights[slot] == weights[asset->transposeSlots()[slot]]);
+      rowSum += weights[slot];
+      rowScale = std::max(rowScale, std::abs(weights[slot]));
+    }
+    CHECK(std::abs(rowSum) < 1e-12 * rowScale);
+  }
   ClothMaterial material;
   material.stretchStiffness = 1e-9;  // the membrane out of the way (tiny, not zero)
   material.shearStiffness = 0.0;

@@ -119,8 +119,9 @@ std::shared_ptr<const ClothAsset> ClothAsset::fromMesh(const TriangleMesh& mesh)
     for (int a = 0; a < 4; ++a) {
       for (int b = 0; b < 4; ++b) {
         bend.slots[a * 4 + b] = pattern.findSlot(bend.particles[a], bend.particles[b]);
+        // K_a K_b first: the same bits for (a, b) and (b, a), so the weights are symmetric.
         asset->bendWeights_[static_cast<std::size_t>(bend.slots[a * 4 + b])] +=
-            bend.curvatureScale * bend.curvatureWeights[a] * bend.curvatureWeights[b];
+            bend.curvatureScale * (bend.curvatureWeights[a] * bend.curvatureWeights[b]);
       }
     }
   }
