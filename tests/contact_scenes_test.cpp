@@ -27,6 +27,7 @@ samples::SceneOptions contactOptions(int resolution) {
 struct Watch {
   int failedFrames = 0, penetrations = 0, nonFinite = 0, intersections = 0;
   int strainLimitedSteps = 0;
+  int mostAttempts = 0;  // steps and rejections in one frame
   double peakStrain = 0.0;
 };
 
@@ -43,6 +44,7 @@ Watch runWatching(engine::Scene& scene, int frames, bool checkIntersections,
     watch.nonFinite += cloth.state().positions.allFinite() ? 0 : 1;
     watch.peakStrain = std::max(watch.peakStrain, profile.maxStrain);
     watch.strainLimitedSteps += profile.strainLimitedSteps;
+    watch.mostAttempts = std::max(watch.mostAttempts, profile.steps + profile.rejected);
     if (checkIntersections)
       watch.intersections +=
           testing::countIntersectingTrianglePairs(cloth.asset(), cloth.state().positions);
@@ -92,6 +94,34 @@ TEST_CASE("a sheet drapes over a sphere, a box and a capsule without entering th
       CHECK(testing::maxSpeed(cloth) < 0.1);
       CHECK(watch.peakStrain < 0.2);
     }
+  }
+}
+
+TEST_CASE("a sheet dropped fast onto a rod thinner than its spacing, with a thin margin, hangs "
+          "on it",
+          "[contact][continuous]") {
+  // The rod (5 mm radius, 2 mm margin, at 0.4 m) lies between the particles of the falling
+  // sheet, which passes it at 4.6 m/s, 15 cm in a frame's step: no particle ends in its margin
+  // or inside it and no edge ends through it, so before the edges' swept test (a rod's axis
+  // met by an edge during the step, swept_features.h) the sheet fell through to the ground at
+  // every resolution here. The check is the test's own: the highest particle stays on the rod.
+  const double rodHeight = 0.4, rodRadius = 0.005;
+  for (const int resolution : {8, 16, 32}) {
+    INFO("resolution " << resolution);
+    engine::Scene scene = samples::buildDrapeRod(contactOptions(resolution));
+    cloth::Cloth& cloth = testing::firstCloth(scene);
+    double lowestTop = 1e9;  // the highest particle's height, lowest after the sheet met the rod
+    const Watch watch = runWatching(scene, 60, false, [&](int frame) {
+      double top = -1e9;
+      for (cloth::Index p = 0; p < cloth.asset().particleCount(); ++p)
+        top = std::max(top, cloth::particle(cloth.state().positions, p).y());
+      if (frame >= 20) lowestTop = std::min(lowestTop, top);
+    });
+    requireClean(watch);
+    CHECK(lowestTop > rodHeight);                     // held on the rod, not through it
+    CHECK(lowestTop < rodHeight + rodRadius + 0.02);  // and lying on it, not floating
+    CHECK(watch.mostAttempts <= 45);  // halved a few times, never to the floor
+    CHECK(watch.peakStrain <= 0.1 + 1e-6);
   }
 }
 

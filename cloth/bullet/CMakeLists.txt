@@ -6,6 +6,7 @@ add_library(largesteps_cloth_bullet
   src/obstacles_impl.cpp
   src/particle_tree.cpp
   src/shape_distance.cpp
+  src/swept_features.cpp
 )
 add_library(largesteps::cloth_bullet ALIAS largesteps_cloth_bullet)
 target_include_directories(largesteps_cloth_bullet PUBLIC

@@ -75,6 +75,8 @@ const std::vector<BuiltInScene>& builtInScenes() {
       {"drape-sphere", "a sheet dropped onto a sphere", buildDrapeSphere, drape},
       {"drape-box", "a sheet dropped onto a cube (sharp edges)", buildDrapeBox, drape},
       {"drape-capsule", "a sheet dropped onto a lying capsule", buildDrapeCapsule, drape},
+      {"drape-rod", "a sheet dropped onto a lying rod thinner than its spacing", buildDrapeRod,
+       drape},
       {"fold", "a sheet pleated in three layers falls and folds onto itself (self-contact)",
        buildFold, floor},
       {"two-sheets", "two sheets fall onto the ground and each other (self-contact)",

@@ -23,6 +23,7 @@ struct SceneOptions {
   double slopeDegrees = 20.0;   // slope: the tilt of the box, degrees
   double friction = -1.0;       // < 0: the scene's friction coefficient
   bool coupled = true;          // hammock: whether the cloth pushes the dynamic box
+  double rodRadius = 0.005;     // drape-rod: the rod's radius, m
   cloth::ClothSettings cloth;   // everything else about the cloth, defaults as documented
 };
 

@@ -127,6 +127,17 @@ engine::Scene buildDrapeSphere(const SceneOptions& options) {
                     0.9);
 }
 
+engine::Scene buildDrapeRod(const SceneOptions& options) {
+  // A rod thinner than the sheet's particle spacing (a rail, a clothes line) with a thin margin,
+  // lying along x under the sheet's middle; the sheet falls 1.1 m onto it, at 4.6 m/s, more than
+  // the rod and its margin in a frame's step.
+  BodyDescription rod = BodyDescription::staticBody(
+      "rod", ShapeDescription::capsule(options.rodRadius, 0.7),
+      poseAt(Vector3(0.0, 0.4, 0.0), 0.5 * std::numbers::pi, Vector3::UnitZ()));
+  rod.thickness = 0.002;
+  return drapeScene("drape-rod", options, std::move(rod), 1.5);
+}
+
 engine::Scene buildDrapeBox(const SceneOptions& options) {
   return drapeScene("drape-box", options,
                     BodyDescription::staticBox("box", Vector3::Constant(0.25),

@@ -15,6 +15,9 @@ engine::Scene buildDrapeSphere(const SceneOptions& options);
 engine::Scene buildDrapeBox(const SceneOptions& options);
 // A sheet dropped from 0.65 m onto a capsule (radius 0.15 m, 0.6 m long) lying along x.
 engine::Scene buildDrapeCapsule(const SceneOptions& options);
+// A sheet dropped from 1.5 m onto a lying rod of SceneOptions::rodRadius (5 mm) with a 2 mm
+// margin, thinner than its particle spacing.
+engine::Scene buildDrapeRod(const SceneOptions& options);
 // A sheet pleated into three layers 6 cm apart, dropped from 0.3 m: the layers fall onto each
 // other (self-contact on unless options.selfContact says off).
 engine::Scene buildFold(const SceneOptions& options);

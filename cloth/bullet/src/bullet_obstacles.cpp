@@ -6,6 +6,7 @@
 #include <string>
 
 #include "obstacles_impl.h"
+#include "swept_features.h"
 
 namespace largesteps::bullet {
 
@@ -192,7 +193,14 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
                  (particlePosition(end, edge[0]) - particlePosition(end, edge[1])).squaredNorm());
   }
   longestEdge = std::sqrt(longestEdge);
-  m.nearCloth(cloth, m.largestThickness + longestEdge);
+  // m: the farthest a particle moved over the step; an edge that swept over a thin body starts
+  // up to this far from where the body's box is looked for.
+  double longestMove = 0.0;
+  for (Index p = 0; p < tree.particleCount(); ++p)
+    longestMove = std::max(longestMove,
+                           (particlePosition(end, p) - particlePosition(start, p)).squaredNorm());
+  longestMove = std::sqrt(longestMove);
+  m.nearCloth(cloth, m.largestThickness + longestEdge + longestMove);
   const unsigned counted = m.nextStamp();
   int crossingEdges = 0;
   Impl::Placed& atEnd = m.placedA;
@@ -210,9 +218,23 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
     const double thickness = atEnd.obstacle->properties.thickness;
     // Every end of an edge that can pass through the obstacle lies within an edge length of
     // its box; the particles that end within the thickness are among them.
+    // Edges over a thin feature (a rod, a wire, a plate's rim) that both particles went past
+    // on either side: the edge met the feature during the step (swept_features.h). Features
+    // thinner than the cloth's edges only: a thicker one stops the particles themselves.
+    m.features.clear();
+    for (std::size_t k = 0; k < atEnd.obstacle->parts.size(); ++k) {
+      const detail::ShapePart& part = atEnd.obstacle->parts[k];
+      const bool thin = part.kind == detail::ShapeKind::box
+                            ? 2.0 * part.halfExtents.minCoeff() < longestEdge
+                            : part.radius < longestEdge;
+      if (thin)
+        detail::featureSegments(part, atEnd.partPoses[k], m.features);
+    }
     const double reach = std::max(thickness, longestEdge);  // m
     m.nearParticles.clear();
-    tree.query(m.box(atEnd, reach, cloth), m.nearParticles);
+    // An edge that swept over a feature may have started and ended a step's motion away.
+    tree.query(m.box(atEnd, reach + (m.features.empty() ? 0.0 : longestMove), cloth),
+               m.nearParticles);
     m.nextStamp();
     for (const Index particle : m.nearParticles) {
       const SurfacePoint& last = m.particleNearest(atEnd, end, particle, reach);
@@ -233,6 +255,26 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
       m.bestContact[i].endDistance = last.distance;
       m.bestContact[i].endNormal = last.normal;
     }
+
+    // `lowest` bounds the edge's distance from the shape at the end, and so from its features
+    // (inside it or on its surface): an edge that moved less than that relative to the body
+    // cannot have met one.
+    const auto sweptOver = [&](Index a, Index b, double lowest) {
+      if (m.features.empty())
+        return false;
+      const Vector3 a0 =
+          detail::carriedToEnd(atStart.pose, atEnd.pose, particlePosition(start, a));
+      const Vector3 b0 =
+          detail::carriedToEnd(atStart.pose, atEnd.pose, particlePosition(start, b));
+      const Vector3 a1 = particlePosition(end, a), b1 = particlePosition(end, b);
+      if (lowest > std::max((a1 - a0).norm(), (b1 - b0).norm()))
+        return false;
+      for (const auto& [p, q] : m.features) {
+        if (detail::edgeMeetsSegment(a0, b0, a1, b1, p, q))
+          return true;
+      }
+      return false;
+    };
 
     // Edges through the inside. The signed distance changes at most as fast as the position,
     // so an edge of length L with end distances da, db stays above (da + db - L) / 2; for one
@@ -256,17 +298,17 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
         const double lowest = convex ? lowestAlong(endA, endB, b - a)
                                      : 0.5 * (std::min(endA.distance, reach) +
                                               std::min(endB.distance, reach) - (b - a).norm());
-        if (lowest >= -penetrationTolerance) {
-          continue;
-        }
+        bool through = false;
         const auto& parts = atEnd.obstacle->parts;
-        for (std::size_t k = 0; k < parts.size(); ++k) {
-          if (detail::segmentPenetrates(parts[k], atEnd.partPoses[k], a, b, penetrationTolerance,
-                                        meshRange)) {
-            m.edgeCounted[edge] = counted;
-            ++crossingEdges;
+        for (std::size_t k = 0; k < parts.size() && lowest < -penetrationTolerance; ++k) {
+          through = detail::segmentPenetrates(parts[k], atEnd.partPoses[k], a, b,
+                                              penetrationTolerance, meshRange);
+          if (through)
             break;
-          }
+        }
+        if (through || sweptOver(first, second, lowest)) {
+          m.edgeCounted[edge] = counted;
+          ++crossingEdges;
         }
       }
     }

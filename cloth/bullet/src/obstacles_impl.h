@@ -99,6 +99,7 @@ struct BulletObstacles::Impl {
   // Scratch kept between calls so that queries do not allocate once warm.
   std::vector<int> nearObstacles;
   std::vector<Index> nearParticles;
+  std::vector<std::pair<Vector3, Vector3>> features;  // checkStep: the thin features of a body
   std::vector<double> bestDistance;  // per particle
   std::vector<cloth::ObstacleContact> bestContact;
   std::vector<unsigned> particleStamp;  // the stamp under which particleSurface is valid
