@@ -102,13 +102,6 @@ ContactStage::Outcome AdaptiveStepper::holdInside(
     ContactStage& contacts, const StepInputs& attempt, std::size_t userConstraints,
     const ContactSettings& contactSettings, const StepperSettings& settings,
     const ClothState& start, double h, int round, StepProfile& step) {
-  // The fix did not do: solved again with the particles put back and those found entering, or,
-  // with none to hold (only edges through the shape, between particles none of which could be
-  // lifted), a crossing. Never Clear: what the checks found is still there.
-  const auto solveAgain = [&] {
-    const ContactStage::Outcome again = contacts.solveAgainWithEntering(contactSettings, round);
-    return again == ContactStage::Outcome::Clear ? ContactStage::Outcome::Crossing : again;
-  };
   held_ = attempt.constraints;
   int count = 0;
   {
@@ -120,7 +113,7 @@ ContactStage::Outcome AdaptiveStepper::holdInside(
   limitStrain(attempt, held_, userConstraints, settings, h, step);
   after_.measure(attempt.asset, candidate_.positions);
   if (!step.withinBounds || after_.maxStrain > settings.strainLimit)
-    return solveAgain();
+    return contacts.solveAgainWithEntering(contactSettings, round);
   ContactStage::Outcome outcome = ContactStage::Outcome::Clear;
   {
     StageTimer timer(step.msCollide);
@@ -132,7 +125,7 @@ ContactStage::Outcome AdaptiveStepper::holdInside(
   // Still inside, or an edge through the obstacle: solved again with them, as without a budget
   // (a NewContacts outcome already holds them).
   if (outcome == ContactStage::Outcome::Inside || outcome == ContactStage::Outcome::Crossing)
-    return solveAgain();
+    return contacts.solveAgainWithEntering(contactSettings, round);
   return outcome;
 }
 

@@ -19,9 +19,13 @@ constexpr double kHeldDepth = 0.75;
 // when it is nearer than the put-back depth, and on the side it came from (its normal at the
 // end agrees with the one at the start: a particle that went past a thin limb is not lifted out
 // on the far side).
+// How far holdInside moves a particle along its end normal, m.
+double liftOf(const ObstacleContact& contact) {
+  return kHeldDepth * contact.thickness - contact.endDistance;
+}
+
 bool lifted(const ObstacleContact& contact) {
-  return contact.endDistance < kHeldDepth * contact.thickness &&
-         contact.normal.dot(contact.endNormal) > 0.0;
+  return liftOf(contact) > 0.0 && contact.normal.dot(contact.endNormal) > 0.0;
 }
 
 // An obstacle-edge spring gives way by at most this share of its rest gap (the obstacle's
@@ -278,7 +282,7 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
     // edges through the obstacle are theirs, mostly; the caller checks the fixed candidate
     // again).
     const auto shallow = [&](const ObstacleContact& contact) {
-      const double lift = kHeldDepth * contact.thickness - contact.endDistance;  // m
+      const double lift = liftOf(contact);
       return !contact.pushesObstacle &&
              lift * lift <= 4.0 * inputs.asset.lumpedAreas()[contact.particle];
     };
@@ -312,9 +316,9 @@ ContactStage::Outcome ContactStage::solveAgainWithEntering(const ContactSettings
   // start, where they are not.
   entering_.insert(entering_.end(), heldInside_.begin(), heldInside_.end());
   heldInside_.clear();
-  if (entering_.empty())
-    return Outcome::Clear;
-  if (round >= settings.maxContactRounds)
+  // Nothing to hold (only edges through the shape, between particles none of which could be
+  // lifted): what the checks found is still there.
+  if (entering_.empty() || round >= settings.maxContactRounds)
     return Outcome::Crossing;
   forced_.insert(forced_.end(), entering_.begin(), entering_.end());
   unreleased_.clear();
@@ -334,8 +338,7 @@ int ContactStage::holdInside(ClothState& candidate, std::vector<ParticleConstrai
   for (const ObstacleContact& contact : heldInside_) {
     const Index p = contact.particle;
     const Vector3& normal = contact.endNormal;
-    particle(candidate.positions, p) +=
-        (kHeldDepth * contact.thickness - contact.endDistance) * normal;
+    particle(candidate.positions, p) += liftOf(contact) * normal;
     auto velocity = particle(candidate.velocities, p);
     const double approach = normal.dot(velocity - contact.surfaceVelocity);  // m/s, < 0 inward
     if (approach < 0.0)

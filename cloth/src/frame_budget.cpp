@@ -104,7 +104,7 @@ AttemptAllowance FrameBudget::allowance(const BudgetSettings& settings, double r
     allowance.iterations = settings.minimumIterations;
     return allowance;
   }
-  const double left = settings.budgetMs - elapsedMs() - margin(settings);
+  const double left = leftMs(settings);
   const double typical = std::max(typicalCostMs(), 1e-9);
   // Steps the stepper's size needs to finish the frame, and steps the budget can pay for at
   // the usual cost; at least the steps of the largest size (one frame) allowed.
@@ -129,8 +129,7 @@ AttemptAllowance FrameBudget::allowance(const BudgetSettings& settings, double r
 bool FrameBudget::affords(const BudgetSettings& settings, double remaining, double stepSize) {
   if (!(settings.budgetMs > 0.0) || !model_.trained())
     return true;
-  return stepsToCover(remaining, stepSize) * typicalCostMs() <=
-         settings.budgetMs - elapsedMs() - margin(settings);
+  return stepsToCover(remaining, stepSize) * typicalCostMs() <= leftMs(settings);
 }
 
 }  // namespace largesteps::cloth

@@ -77,7 +77,8 @@ class ContactStage {
   int holdInside(ClothState& candidate, std::vector<ParticleConstraint>& held);
   // When the fixed candidate would not do (its strain, or what the second check found): the
   // particles put back and those the last check found entering become contacts of a re-solve
-  // of the same size (NewContacts) or, after the last round, reject the step (Crossing).
+  // of the same size (NewContacts) or, after the last round or with none to hold, reject the
+  // step (Crossing).
   Outcome solveAgainWithEntering(const ContactSettings& settings, int round);
   // Forgets what was found for the attempt's size (contacts forced by check); call when the
   // step size changes.

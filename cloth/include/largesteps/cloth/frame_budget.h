@@ -144,6 +144,10 @@ class FrameBudget {
   double margin(const BudgetSettings& settings) const {
     return settings.noiseMargin * model_.residualMs();
   }
+  // What is left of the frame's budget to plan with, ms.
+  double leftMs(const BudgetSettings& settings) {
+    return settings.budgetMs - elapsedMs() - margin(settings);
+  }
 
   BudgetClock* clock_ = nullptr;
   ThreadCpuClock cpuClock_;
