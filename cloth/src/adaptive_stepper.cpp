@@ -169,8 +169,13 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
   while (remaining > 0.0) {
     // Plan: the stepper's size, then what the budget allows.
     double h = std::min(state.nextStepSize, remaining);
+    // A step the stepper planned at the floor is at the floor even when it takes in what is
+    // left of the frame below: with two floors left, a step of one floor that took in the other
+    // was never at the floor, so halving it gave it back the same size and a crossing that held
+    // at that size looped for ever (a sheet on a blade's rim, at 16x16).
+    const bool plannedAtFloor = h <= floor * (1.0 + 1e-12);
     // Never leave less than the smallest step for a last one: take it into this one.
-    if (remaining - h < floor)
+    if (remaining - h < floor * (1.0 - 1e-12))
       h = remaining;
     // A new contact round takes the same step again, now holding the new contacts.
     if (contactRound > 0)
@@ -245,7 +250,9 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
       if (step.strainLimited)
         after_.measure(inputs.asset, candidate_.positions);
     }
-    const bool atFloor = h <= floor * (1.0 + 1e-12);
+    // (A step planned at the floor and widened by the budget is not.)
+    const bool atFloor = h <= floor * (1.0 + 1e-12) ||
+                         (plannedAtFloor && h < 2.0 * floor * (1.0 + 1e-12));
     if (!finite || !allFinite(candidate_)) {
       step.verdict = StepVerdict::RejectedNonFinite;
     } else if (after_.maxStrain > settings.strainLimit) {
@@ -302,6 +309,7 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
 
     // Decide.
     const bool accepted = keptByChecks(step.verdict);
+
     if (!accepted && !atFloor && settings.adaptive) {
       frame.add(step);
       widestStep = std::max(h / 2.0, floor);
