@@ -3,6 +3,7 @@
 find_package(Bullet REQUIRED)
 add_library(largesteps_cloth_bullet
   src/bullet_obstacles.cpp
+  src/face_points.cpp
   src/obstacles_impl.cpp
   src/particle_tree.cpp
   src/shape_distance.cpp

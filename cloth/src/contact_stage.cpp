@@ -267,7 +267,7 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
     // entered the margin and stayed outside the shape.
     nearSurface_.clear();
     std::erase_if(entering_, [&](const ObstacleContact& contact) {
-      if (contact.endDistance < 0.0 || contact.pushesObstacle)
+      if (contact.endDistance < 0.0 || contact.passedThrough || contact.pushesObstacle)
         return false;
       if (!released_[contact.particle]) {
         if (!deferIfOutside)
@@ -283,7 +283,7 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
     // again).
     const auto shallow = [&](const ObstacleContact& contact) {
       const double lift = liftOf(contact);
-      return !contact.pushesObstacle &&
+      return !contact.pushesObstacle && !contact.passedThrough &&
              lift * lift <= 4.0 * inputs.asset.lumpedAreas()[contact.particle];
     };
     // Also when nothing is inside but an edge between particles near the surface passes

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
+#include "largesteps/cloth/continuous_collision.h"
 #include "obstacles_impl.h"
 #include "swept_features.h"
 
@@ -161,14 +163,13 @@ void BulletObstacles::findContacts(const cloth::ClothAsset& asset, const cloth::
     }
   }
   std::sort(edgeSprings.begin() + static_cast<std::ptrdiff_t>(firstSpring), edgeSprings.end(),
+            // A total order, whatever order the tree's queries found them in: an edge's
+            // spring and a triangle's on the same first two particles tied on those alone, and
+            // a snapshot's resumed run summed them in another order. Two corners of one body in
+            // one triangle differ in their weights.
             [](const cloth::ContactSpring& x, const cloth::ContactSpring& y) {
-              if (x.particles[0] != y.particles[0]) {
-                return x.particles[0] < y.particles[0];
-              }
-              if (x.particles[1] != y.particles[1]) {
-                return x.particles[1] < y.particles[1];
-              }
-              return x.obstacle < y.obstacle;
+              return std::tie(x.particles, x.count, x.obstacle, x.weights) <
+                     std::tie(y.particles, y.count, y.obstacle, y.weights);
             });
 }
 
@@ -202,7 +203,7 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
   longestMove = std::sqrt(longestMove);
   m.nearCloth(cloth, m.largestThickness + longestEdge + longestMove);
   const unsigned counted = m.nextStamp();
-  int crossingEdges = 0;
+  int crossings = 0;  // edges and triangles
   Impl::Placed& atEnd = m.placedA;
   Impl::Placed& atStart = m.placedB;
   const auto flagged = [&inContact](Index particle) {
@@ -231,29 +232,62 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
         detail::featureSegments(part, atEnd.partPoses[k], m.features);
     }
     const double reach = std::max(thickness, longestEdge);  // m
+    const double meshRange = 2.0 * reach;
+    // The farthest a particle moved relative to the body over the step (m): its own motion and
+    // the body's, turning about its origin.
+    const auto& parts = atEnd.obstacle->parts;
+    double radius = 0.0;
+    for (const detail::ShapePart& part : parts)
+      radius = std::max(radius, detail::reachRadius(part));
+    const double relativeMove =
+        longestMove + stepSize * (atEnd.obstacle->linearVelocity.norm() +
+                                  atEnd.obstacle->angularVelocity.norm() * radius);
     m.nearParticles.clear();
-    // An edge that swept over a feature may have started and ended a step's motion away.
-    tree.query(m.box(atEnd, reach + (m.features.empty() ? 0.0 : longestMove), cloth),
-               m.nearParticles);
+    // An edge that swept over a feature, or a particle whose path went through or clipped the
+    // body, may have started and ended a step's motion away; nearer than `reach` it is found
+    // anyway.
+    const bool sweeps = !m.features.empty() || relativeMove > reach;
+    tree.query(m.box(atEnd, reach + (sweeps ? relativeMove : 0.0), cloth), m.nearParticles);
     m.nextStamp();
+    // Whether the particle's path relative to the body (from its start carried into the body's
+    // end pose, straight to its end) went inside a part: a path shorter than the end distance
+    // cannot have.
+    const auto pathThrough = [&](Index particle, double endDistance) {
+      const Vector3 from =
+          detail::carriedToEnd(atStart.pose, atEnd.pose, particlePosition(start, particle));
+      const Vector3 to = particlePosition(end, particle);
+      if (!((to - from).norm() > endDistance))
+        return false;
+      for (std::size_t k = 0; k < parts.size(); ++k) {
+        if (parts[k].kind != detail::ShapeKind::plane &&
+            detail::segmentPenetrates(parts[k], atEnd.partPoses[k], from, to,
+                                      penetrationTolerance, meshRange))
+          return true;
+      }
+      return false;
+    };
     for (const Index particle : m.nearParticles) {
       const SurfacePoint& last = m.particleNearest(atEnd, end, particle, reach);
       const auto i = static_cast<std::size_t>(particle);
-      if (flagged(particle) || !(last.distance < thickness) ||
-          !(last.distance < m.bestDistance[i])) {
+      if (flagged(particle) || !(last.distance < m.bestDistance[i]))
         continue;
-      }
-      m.bestDistance[i] = last.distance;
+      const bool through = !(last.distance < thickness) && pathThrough(particle, last.distance);
+      if (!(last.distance < thickness) && !through)
+        continue;
       // The side the particle came from, unless it already started inside.
       SurfacePoint first;
-      if (Impl::nearest(atStart, particlePosition(start, particle), infinity, first) &&
-          first.distance > 0.0) {
-        m.bestContact[i] = m.contact(atStart, particle, first);
-      } else {
-        m.bestContact[i] = m.contact(atEnd, particle, last);
-      }
+      const bool outsideAtStart =
+          Impl::nearest(atStart, particlePosition(start, particle), infinity, first) &&
+          first.distance > 0.0;
+      if (through && !outsideAtStart)
+        continue;  // it left the body over the step: nothing to hold
+      // A particle that went through wins over any margin it ended in.
+      m.bestDistance[i] = through ? -infinity : last.distance;
+      m.bestContact[i] = outsideAtStart ? m.contact(atStart, particle, first)
+                                        : m.contact(atEnd, particle, last);
       m.bestContact[i].endDistance = last.distance;
       m.bestContact[i].endNormal = last.normal;
+      m.bestContact[i].passedThrough = through;
     }
 
     // `lowest` bounds the edge's distance from the shape at the end, and so from its features
@@ -279,9 +313,7 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
     // Edges through the inside. The signed distance changes at most as fast as the position,
     // so an edge of length L with end distances da, db stays above (da + db - L) / 2; for one
     // convex part the distance is convex along the edge and stays above the end tangents.
-    const double meshRange = 2.0 * reach;
-    const bool convex =
-        atEnd.obstacle->parts.size() == 1 && detail::hasSegmentQuery(atEnd.obstacle->parts[0].kind);
+    const bool convex = parts.size() == 1 && detail::hasSegmentQuery(parts[0].kind);
     for (const Index particle : m.nearParticles) {
       for (const Index* e = tree.edgesBegin(particle); e != tree.edgesEnd(particle); ++e) {
         const auto edge = static_cast<std::size_t>(*e);
@@ -298,18 +330,52 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
         const double lowest = convex ? lowestAlong(endA, endB, b - a)
                                      : 0.5 * (std::min(endA.distance, reach) +
                                               std::min(endB.distance, reach) - (b - a).norm());
+        // An edge through a part at the end that was through it at the start too (relative
+        // to the body) did not cross during this step: a smaller step cannot clear it, and
+        // counting it drove every later step to the floor (a sheet over a blade's rim, an edge
+        // sunk 0.3 mm into it); its contact spring pushes it out.
         bool through = false;
-        const auto& parts = atEnd.obstacle->parts;
         for (std::size_t k = 0; k < parts.size() && lowest < -penetrationTolerance; ++k) {
           through = detail::segmentPenetrates(parts[k], atEnd.partPoses[k], a, b,
-                                              penetrationTolerance, meshRange);
+                                              penetrationTolerance, meshRange) &&
+                    !detail::segmentPenetrates(
+                        parts[k], atEnd.partPoses[k],
+                        detail::carriedToEnd(atStart.pose, atEnd.pose, particlePosition(start, first)),
+                        detail::carriedToEnd(atStart.pose, atEnd.pose, particlePosition(start, second)),
+                        penetrationTolerance, meshRange);
           if (through)
             break;
         }
         if (through || sweptOver(first, second, lowest)) {
           m.edgeCounted[edge] = counted;
-          ++crossingEdges;
+          ++crossings;
         }
+      }
+    }
+
+    // Triangles that passed over a face point (a box's corner) during the step, relative to the
+    // body, or that end with a small ball's centre nearer than its radius.
+    m.collectFacePoints(atEnd, longestEdge);
+    for (const detail::FacePoint& point : m.facePoints) {
+      m.trianglesNear(tree, point.point, point.radius + reach + relativeMove);
+      for (const Index t : m.nearTriangles) {
+        const auto& corners = tree.triangles()[static_cast<std::size_t>(t)];
+        cloth::LinearMotion motion;
+        motion.start[0] = motion.end[0] = point.point;
+        for (int k = 0; k < 3; ++k) {
+          const auto corner = static_cast<std::size_t>(k);
+          motion.start[corner + 1] = detail::carriedToEnd(
+              atStart.pose, atEnd.pose, particlePosition(start, corners[corner]));
+          motion.end[corner + 1] = particlePosition(end, corners[corner]);
+        }
+        detail::FaceContact face;
+        const bool crossed =
+            cloth::vertexTriangleCrossing(motion, penetrationTolerance) >= 0.0 ||
+            (point.radius > 0.0 &&
+             detail::faceContact(point, motion.end[1], motion.end[2], motion.end[3], 0.0, face) &&
+             face.gap < -penetrationTolerance);
+        if (crossed)
+          ++crossings;
       }
     }
   }
@@ -318,7 +384,7 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
       entering.push_back(m.bestContact[static_cast<std::size_t>(particle)]);
     }
   }
-  return crossingEdges;
+  return crossings;
 }
 
 int BulletObstacles::countPenetrations(const cloth::Vector& positions, double time) {

@@ -322,4 +322,26 @@ void BulletObstacles::Impl::edgeSpring(const Placed& placed, const Vector& posit
   springs.push_back(spring);
 }
 
+void BulletObstacles::Impl::collectFacePoints(const Placed& placed, double longestEdge) {
+  facePoints.clear();
+  const auto& parts = placed.obstacle->parts;
+  for (std::size_t k = 0; k < parts.size(); ++k)
+    detail::facePoints(parts[k], placed.partPoses[k], longestEdge,
+                       placed.obstacle->properties.thickness, facePoints);
+}
+
+void BulletObstacles::Impl::trianglesNear(detail::ParticleTree& tree, const Vector3& point,
+                                          double reach) {
+  const btVector3 centre = detail::toBullet(point);
+  faceParticles.clear();
+  tree.query(widened(centre, centre, reach), faceParticles);
+  nearTriangles.clear();
+  for (const Index particle : faceParticles)
+    nearTriangles.insert(nearTriangles.end(), tree.trianglesBegin(particle),
+                         tree.trianglesEnd(particle));
+  std::sort(nearTriangles.begin(), nearTriangles.end());
+  nearTriangles.erase(std::unique(nearTriangles.begin(), nearTriangles.end()),
+                      nearTriangles.end());
+}
+
 }  // namespace largesteps::bullet

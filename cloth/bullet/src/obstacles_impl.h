@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "largesteps/cloth_bullet/bullet_obstacles.h"
+#include "face_points.h"
 #include "particle_tree.h"
 #include "shape_distance.h"
 
@@ -106,6 +107,9 @@ struct BulletObstacles::Impl {
   std::vector<SurfacePoint> particleSurface;
   std::vector<unsigned> edgeStamp;
   std::vector<unsigned> edgeCounted;
+  std::vector<detail::FacePoint> facePoints;  // of the obstacle at hand
+  std::vector<Index> faceParticles;
+  std::vector<Index> nearTriangles;
   unsigned stamp = 0;
   Placed placedA;
   Placed placedB;
@@ -145,6 +149,13 @@ struct BulletObstacles::Impl {
 
   void edgeSpring(const Placed& placed, const Vector& positions, Index a, Index b, double range,
                   std::vector<cloth::ContactSpring>& springs);
+
+  // The placed obstacle's face points (face_points.h) for a cloth whose longest edge is this.
+  void collectFacePoints(const Placed& placed, double longestEdge);
+
+  // The triangles with a corner among the particles within `reach` (m) of the point, each once,
+  // ascending.
+  void trianglesNear(detail::ParticleTree& tree, const Vector3& point, double reach);
 };
 
 }  // namespace largesteps::bullet

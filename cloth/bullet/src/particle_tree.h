@@ -44,6 +44,16 @@ class ParticleTree {
     return incidentEdges_.data() + incidentStart_[particle + 1];
   }
 
+  // The cloth's triangles (particle triples), and the indices of those with `particle` as a
+  // corner.
+  const std::vector<std::array<cloth::Index, 3>>& triangles() const { return triangles_; }
+  const cloth::Index* trianglesBegin(cloth::Index particle) const {
+    return incidentTriangles_.data() + triangleStart_[particle];
+  }
+  const cloth::Index* trianglesEnd(cloth::Index particle) const {
+    return incidentTriangles_.data() + triangleStart_[particle + 1];
+  }
+
   unsigned long long lastUse = 0;  // for the owner's least-recently-used cache
 
  private:
@@ -56,6 +66,9 @@ class ParticleTree {
   const std::array<cloth::Index, 2>* assetEdges_ = nullptr;  // the asset's own array
   std::vector<cloth::Index> incidentStart_;                  // particles + 1
   std::vector<cloth::Index> incidentEdges_;
+  std::vector<std::array<cloth::Index, 3>> triangles_;
+  std::vector<cloth::Index> triangleStart_;  // particles + 1
+  std::vector<cloth::Index> incidentTriangles_;
 };
 
 }  // namespace largesteps::bullet::detail

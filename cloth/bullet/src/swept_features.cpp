@@ -57,6 +57,35 @@ void featureSegments(const ShapePart& part, const Pose& pose,
   }
 }
 
+double reachRadius(const ShapePart& part) {
+  double own = 0.0;  // m, about the part's own origin
+  switch (part.kind) {
+    case ShapeKind::plane:
+      return 0.0;
+    case ShapeKind::sphere:
+      own = part.radius;
+      break;
+    case ShapeKind::capsule:
+      own = part.radius + part.halfHeight;
+      break;
+    case ShapeKind::cylinder:
+      own = std::hypot(part.radius, part.halfHeight);
+      break;
+    case ShapeKind::box:
+      own = part.halfExtents.norm();
+      break;
+    case ShapeKind::mesh:
+    case ShapeKind::convex: {
+      btVector3 centre;
+      btScalar radius = 0;
+      if (part.shape != nullptr) part.shape->getBoundingSphere(centre, radius);
+      own = double(radius) + (part.shape != nullptr ? fromBullet(centre).norm() : 0.0);
+      break;
+    }
+  }
+  return own + part.placement.translation.norm();
+}
+
 bool edgeMeetsSegment(const Vector3& a0, const Vector3& b0, const Vector3& a1, const Vector3& b1,
                       const Vector3& p, const Vector3& q) {
   const Vector3 d = q - p;

@@ -24,6 +24,10 @@ inline Vector3 carriedToEnd(const Pose& start, const Pose& end, const Vector3& p
 void featureSegments(const ShapePart& part, const Pose& pose,
                      std::vector<std::pair<Vector3, Vector3>>& segments);
 
+// The radius about the body's origin within which the part lies (m): how far a point of it
+// moves at most under a rotation of one radian. 0 for a plane (a plane's sweep is not tested).
+double reachRadius(const ShapePart& part);
+
 // Whether the edge moving linearly from (a0, b0) to (a1, b1) meets the fixed segment p q at
 // some time of the step. The edge's line and the segment's are coplanar where
 // ((b - a) x (q - p)) . (a - p) = 0, a quadratic in time (the segment does not move); at each

@@ -25,6 +25,10 @@ struct ObstacleContact {
   // With endDistance: the outward normal at the surface point nearest the particle's end
   // position (unit), which a particle found inside is put back along (ContactStage::holdInside).
   Vector3 endNormal = Vector3::UnitY();
+  // From checkStep: the particle ended clear of the obstacle but its path over the step went
+  // through it (a thin plate or wire, a corner clipped): held from the side it came from in the
+  // step's retry, never put back where it ended.
+  bool passedThrough = false;
   double thickness = 0.0;  // the obstacle's collision margin, m: where the particle is held
   double friction = 0.0;   // Coulomb coefficient (dimensionless)
   int obstacle = -1;       // the back end's index of the body, for the impulses it gets back
