@@ -802,13 +802,23 @@ TEST_CASE("checkStep counts the edges through the inside as a sampled brute forc
     surely += lowest < -1e-3 ? 1 : 0;
     possibly += lowest < 1e-3 ? 1 : 0;
   }
+  // From 2 m above, clear of every body (the particles' paths through them are particle
+  // contacts, not counted here).
+  Vector start = end;
+  for (Eigen::Index p = 0; p < start.size() / 3; ++p) start[3 * p + 1] += 2.0;
   std::vector<ObstacleContact> entering;
-  const int crossing = obstacles.checkStep(*asset, end, end, 0.0, stepSize,
-                                           std::vector<char>(end.size() / 3, 0), entering);
+  const std::vector<char> none(end.size() / 3, 0);
+  const int crossing = obstacles.checkStep(*asset, start, end, 0.0, stepSize, none, entering);
   INFO("sampled: " << surely << " surely, " << possibly << " possibly");
   CHECK(surely > 20);
   CHECK(crossing >= surely);
   CHECK(crossing <= possibly);
+  // Edges already through at the start did not cross in this step: a smaller step cannot clear
+  // them (their contact springs push them out), so they are not counted; only those the moving
+  // capsule (0.1 m over the step) came onto are.
+  const int stillCounted = obstacles.checkStep(*asset, end, end, 0.0, stepSize, none, entering);
+  CHECK(stillCounted > 0);
+  CHECK(stillCounted < surely / 4);
 }
 
 TEST_CASE("countPenetrations counts particles inside the shapes themselves", "[bullet]") {

@@ -206,14 +206,18 @@ TEST_CASE("a cloth far outside its bounds everywhere is left to the stepper", "[
 TEST_CASE("the stepper limits the strain of a sheet a fast box strikes, and contact holds",
           "[strain limit][contact]") {
   // The sweep scene's box crosses the hanging sheet at 5 m/s: the triangles it drags are the ones
-  // the limiter takes back to the bound, while no particle ends inside the box.
+  // the limiter takes back to the bound, while no particle ends inside the box. Bounds of 5%,
+  // well under what the drag does (10.3% before the limiter was measured with the default 10%,
+  // too near it to tell a limiter at work from one that is not).
   samples::SceneOptions options;
+  options.cloth.material.maxStretch = 0.05;
+  options.cloth.material.maxCompression = 0.05;
   engine::Scene scene = samples::findBuiltInScene("sweep")->build(options);
   const engine::RunStatistics run = testing::runFrames(scene, 60);
   CAPTURE(run.strainLimitedSteps, run.peakStrainBeforeLimit, run.peakStrain, run.maxPenetrations);
   CHECK(run.strainLimitedSteps > 0);
-  CHECK(run.peakStrainBeforeLimit > 0.11);
+  CHECK(run.peakStrainBeforeLimit > 0.06);
   CHECK(run.failedFrames == 0);
   CHECK(run.maxPenetrations == 0);
-  CHECK(run.peakStrain <= 0.10 + 1e-6);
+  CHECK(run.peakStrain <= 0.05 + 1e-6);
 }

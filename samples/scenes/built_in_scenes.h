@@ -24,6 +24,7 @@ struct SceneOptions {
   double friction = -1.0;       // < 0: the scene's friction coefficient
   bool coupled = true;          // hammock: whether the cloth pushes the dynamic box
   double rodRadius = 0.005;     // drape-rod: the rod's radius, m
+  double plateHalfWidth = 0.25;  // drape-plate: half the plate's width across x, m
   cloth::ClothSettings cloth;   // everything else about the cloth, defaults as documented
 };
 

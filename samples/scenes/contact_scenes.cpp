@@ -74,7 +74,6 @@ void addGround(engine::Scene& scene, const SceneOptions& options) {
 
 int addBody(engine::Scene& scene, const SceneOptions& options, BodyDescription body) {
   body.friction = frictionOr(options, body.friction);
-  body.thickness = kObstacleThickness;
   return scene.world->addBody(body);
 }
 
@@ -136,6 +135,41 @@ engine::Scene buildDrapeRod(const SceneOptions& options) {
       poseAt(Vector3(0.0, 0.4, 0.0), 0.5 * std::numbers::pi, Vector3::UnitZ()));
   rod.thickness = 0.002;
   return drapeScene("drape-rod", options, std::move(rod), 1.5);
+}
+
+engine::Scene buildDrapePlate(const SceneOptions& options) {
+  // A plate 2 mm thick with a 2 mm margin, face up, narrower than the sheet across x (by default)
+  // and longer along z: the sheet falls 1.1 m onto it at 4.6 m/s, through the plate and its margin in one
+  // step wherever a particle meets its face, and folds down over its two long rims.
+  BodyDescription plate =
+      BodyDescription::staticBox("plate", Vector3(options.plateHalfWidth, 0.001, 0.6),
+                                  poseAt(Vector3(0.0, 0.4, 0.0)));
+  plate.thickness = 0.002;
+  return drapeScene("drape-plate", options, std::move(plate), 1.5);
+}
+
+engine::Scene buildDrapeBlade(const SceneOptions& options) {
+  // The same plate stood on its long edge (a blade, a fence): its top rim, 2 mm across with a
+  // 2 mm margin, lies between the particles of the sheet falling onto it at 4.6 m/s.
+  BodyDescription blade = BodyDescription::staticBox("blade", Vector3(0.001, 0.15, 0.6),
+                                                     poseAt(Vector3(0.0, 0.25, 0.0)));
+  blade.thickness = 0.002;
+  return drapeScene("drape-blade", options, std::move(blade), 1.5);
+}
+
+engine::Scene buildDrapeCorner(const SceneOptions& options) {
+  // A 0.3 m cube standing on a corner, its long diagonal vertical, the top corner at 0.6 m: the
+  // corner meets the sheet inside a triangle, between its particles, and the three edges from it
+  // run down under the sheet at 35 degrees.
+  const double half = 0.15;
+  const double diagonal = half * std::sqrt(3.0);  // m, from the centre to a corner
+  // The rotation taking the corner (1, 1, 1) / sqrt(3) to +y.
+  const Vector3 corner = Vector3::Ones().normalized();
+  const Vector3 axis = corner.cross(Vector3::UnitY());
+  const double angle = std::acos(corner.dot(Vector3::UnitY()));
+  BodyDescription cube = BodyDescription::staticBox(
+      "cube", Vector3::Constant(half), poseAt(Vector3(0.0, 0.6 - diagonal, 0.0), angle, axis));
+  return drapeScene("drape-corner", options, std::move(cube), 0.9);
 }
 
 engine::Scene buildDrapeBox(const SceneOptions& options) {

@@ -18,6 +18,13 @@ engine::Scene buildDrapeCapsule(const SceneOptions& options);
 // A sheet dropped from 1.5 m onto a lying rod of SceneOptions::rodRadius (5 mm) with a 2 mm
 // margin, thinner than its particle spacing.
 engine::Scene buildDrapeRod(const SceneOptions& options);
+// A sheet dropped from 1.5 m onto a plate 2 mm thick (2 mm margin) lying face up, narrower than
+// the sheet.
+engine::Scene buildDrapePlate(const SceneOptions& options);
+// The plate stood on its long edge, its top rim at 0.4 m; the sheet dropped from 1.5 m.
+engine::Scene buildDrapeBlade(const SceneOptions& options);
+// A sheet dropped from 0.9 m onto the top corner of a cube standing on a corner.
+engine::Scene buildDrapeCorner(const SceneOptions& options);
 // A sheet pleated into three layers 6 cm apart, dropped from 0.3 m: the layers fall onto each
 // other (self-contact on unless options.selfContact says off).
 engine::Scene buildFold(const SceneOptions& options);
