@@ -46,7 +46,6 @@ inline double signedDistance(const engine::ShapeDescription& shape, const engine
   }
 }
 
-// The smallest of a convex function over [0, 1], by ternary search.
 // The smallest of a convex function over [0, 1], by golden-section search: 45 steps leave an
 // interval of 4e-10.
 template <class Function>

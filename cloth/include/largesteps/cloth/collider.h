@@ -32,8 +32,10 @@ class ObstacleCollider {
   // After a candidate step from `start` (at `time`) to `end` (at time + stepSize): every
   // particle not flagged in `inContact` that ends within thickness of an obstacle, as a
   // contact whose normal and distance are taken at the step start (the side it came from, so
-  // a fast obstacle cannot push it through), with its endDistance and endNormal; returns the
-  // number of cloth edges that end up passing through an obstacle's inside.
+  // a fast obstacle cannot push it through), with its endDistance and endNormal, and every one
+  // whose path over the step went through an obstacle (passedThrough); returns the number of
+  // crossings: cloth edges that came to pass through an obstacle's inside or swept over a thin
+  // feature, and triangles that passed over an obstacle's corner.
   virtual int checkStep(const ClothAsset& asset, const Vector& start, const Vector& end,
                         double time, double stepSize, const std::vector<char>& inContact,
                         std::vector<ObstacleContact>& entering) = 0;
