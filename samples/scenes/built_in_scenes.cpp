@@ -83,6 +83,8 @@ const std::vector<BuiltInScene>& builtInScenes() {
        buildDrapeBlade, drape},
       {"drape-corner", "a sheet dropped onto the corner of a cube standing on a corner",
        buildDrapeCorner, drape},
+      {"bar", "a thin bar moved (--bar-speed) and turned (--bar-spin) through a hanging sheet",
+       buildBar, camera(Vector3(2.4, 1.4, 1.6), Vector3(0.0, 0.9, 0.0))},
       {"fold", "a sheet pleated in three layers falls and folds onto itself (self-contact)",
        buildFold, floor},
       {"two-sheets", "two sheets fall onto the ground and each other (self-contact)",

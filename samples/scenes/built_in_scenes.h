@@ -25,6 +25,9 @@ struct SceneOptions {
   bool coupled = true;          // hammock: whether the cloth pushes the dynamic box
   double rodRadius = 0.005;     // drape-rod: the rod's radius, m
   double plateHalfWidth = 0.25;  // drape-plate: half the plate's width across x, m
+  double dropHeight = -1.0;     // drape scenes: < 0: the scene's height to drop the sheet from, m
+  double barSpeed = 3.0;        // bar: m/s through the sheet
+  double barSpin = 0.0;         // bar: rad/s about the direction it moves in
   cloth::ClothSettings cloth;   // everything else about the cloth, defaults as documented
 };
 

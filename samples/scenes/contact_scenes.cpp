@@ -1,5 +1,6 @@
 #include "scenes/contact_scenes.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -112,7 +113,9 @@ engine::Scene drapeScene(const std::string& name, const SceneOptions& options,
   addGround(scene, options);
   addBody(scene, options, std::move(obstacle));
   addCloth(scene, options,
-           flatSheet(options.resolution, kSheetSize, poseAt(Vector3(0.0, sheetHeight, 0.0))),
+           flatSheet(options.resolution, kSheetSize,
+                     poseAt(Vector3(0.0, options.dropHeight > 0.0 ? options.dropHeight : sheetHeight,
+                                    0.0))),
            false);
   return scene;
 }
@@ -241,6 +244,32 @@ engine::Scene buildSweep(const SceneOptions& options) {
                                               poseAt(Vector3(0.0, 1.0, stop))}});
   addBody(scene, options, BodyDescription::kinematicBox("box", Vector3::Constant(0.1), path));
   // The sheet hangs in the x-y plane from y = 1.5 to 0.5, clipped at its two top corners.
+  cloth::TriangleMesh mesh = cloth::makeGridSheet(options.resolution, kSheetSize, kSheetSize,
+                                                  Vector3(-0.5, 1.5, 0.0), -Vector3::UnitY());
+  engine::ClothComponent& component = addCloth(scene, options, mesh, false);
+  clipCorners(component.cloth(), {Vector3(-0.5, 1.5, 0.0), Vector3(0.5, 1.5, 0.0)}, 0.03);
+  return scene;
+}
+
+engine::Scene buildBar(const SceneOptions& options) {
+  engine::Scene scene = worldScene("bar", options, 45);
+  addGround(scene, options);
+  // A bar 0.6 m long and 5 mm in radius (2 mm margin), lying along x at the sheet's middle
+  // height, moves along z through the sheet at barSpeed from z = -0.3 and stops at z = 0.3,
+  // turning at barSpin about z all the while, in the sheet's plane: between the particles, and
+  // faster at its ends than in its middle.
+  const double start = -0.3, stop = 0.3, speed = options.barSpeed, spin = options.barSpin;
+  const double arrival = (stop - start) / speed;  // s
+  const engine::Path path = [=](double time) {
+    const double t = std::clamp(time, 0.0, arrival);
+    Pose pose = poseAt(Vector3(0.0, 1.0, start + speed * t), 0.5 * std::numbers::pi + spin * t,
+                       Vector3::UnitZ());
+    return pose;
+  };
+  BodyDescription bar = BodyDescription::kinematicBody(
+      "bar", ShapeDescription::capsule(0.005, 0.3), path);
+  bar.thickness = 0.002;
+  addBody(scene, options, std::move(bar));
   cloth::TriangleMesh mesh = cloth::makeGridSheet(options.resolution, kSheetSize, kSheetSize,
                                                   Vector3(-0.5, 1.5, 0.0), -Vector3::UnitY());
   engine::ClothComponent& component = addCloth(scene, options, mesh, false);

@@ -25,6 +25,9 @@ engine::Scene buildDrapePlate(const SceneOptions& options);
 engine::Scene buildDrapeBlade(const SceneOptions& options);
 // A sheet dropped from 0.9 m onto the top corner of a cube standing on a corner.
 engine::Scene buildDrapeCorner(const SceneOptions& options);
+// A bar 5 mm in radius (2 mm margin) moved at SceneOptions::barSpeed through a sheet hanging from
+// two clips, turning at barSpin about the direction it moves in.
+engine::Scene buildBar(const SceneOptions& options);
 // A sheet pleated into three layers 6 cm apart, dropped from 0.3 m: the layers fall onto each
 // other (self-contact on unless options.selfContact says off).
 engine::Scene buildFold(const SceneOptions& options);

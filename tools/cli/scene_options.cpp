@@ -34,6 +34,8 @@ const char* const kSceneFlagsHelp =
     "  --friction MU         Coulomb friction of the scene's obstacles (default: the scene's)\n"
     "  --slope DEGREES       the tilt of the slope scene's box (default 20)\n"
     "  --uncoupled           the hammock's box is not pushed by the cloth\n"
+    "  --bar-speed V         the bar scene's speed through the sheet, m/s (default 3)\n"
+    "  --bar-spin W          the bar scene's turning rate, rad/s (default 0)\n"
     "  --budget MS           CPU ms per frame each cloth keeps to (0: none; frame_budget.h)\n"
     "  --hitch FRAME:MS      frame FRAME lasts MS ms of simulated time (a game's stall);\n"
     "                        may be given several times\n"
@@ -156,6 +158,10 @@ bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
     options.friction = arguments.number(flag, 0.0, 10.0);
   } else if (flag == "--slope") {
     options.slopeDegrees = arguments.number(flag, 0.0, 89.0);
+  } else if (flag == "--bar-speed") {
+    options.barSpeed = arguments.number(flag, 0.01, 100.0);
+  } else if (flag == "--bar-spin") {
+    options.barSpin = arguments.number(flag, -1000.0, 1000.0);
   } else if (flag == "--uncoupled") {
     options.coupled = false;
   } else if (flag == "--stretch-limit") {

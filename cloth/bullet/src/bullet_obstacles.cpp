@@ -156,6 +156,7 @@ void BulletObstacles::findContacts(const cloth::ClothAsset& asset, const cloth::
         m.edgeSpring(placed, positions, edges[edge][0], edges[edge][1], detection, edgeSprings);
       }
     }
+    m.faceSprings(placed, tree, positions, longestEdge, detection, edgeSprings);
   }
   for (Index particle = 0; particle < tree.particleCount(); ++particle) {
     if (m.bestDistance[static_cast<std::size_t>(particle)] < infinity) {

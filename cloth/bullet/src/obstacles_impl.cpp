@@ -344,4 +344,50 @@ void BulletObstacles::Impl::trianglesNear(detail::ParticleTree& tree, const Vect
                       nearTriangles.end());
 }
 
+void BulletObstacles::Impl::faceSprings(const Placed& placed, detail::ParticleTree& tree,
+                                        const Vector& positions, double longestEdge, double range,
+                                        std::vector<cloth::ContactSpring>& springs) {
+  collectFacePoints(placed, longestEdge);
+  const Obstacle& obstacle = *placed.obstacle;
+  const double thickness = obstacle.properties.thickness;
+  const double dip = springMinimumDip * thickness;  // m
+  for (const detail::FacePoint& point : facePoints) {
+    // Round points only (a small sphere, a rod's end). Box corners hold no triangle: springs
+    // from them tore the tablecloth at the table's corners (a push on the one free particle of
+    // a triangle lying over the corner, 130% strain at any step size) and, held only where all
+    // three particles were free, still tripled its steps (README, "Contact").
+    if (point.corner)
+      continue;
+    trianglesNear(tree, point.point, point.radius + thickness + longestEdge);
+    for (const Index t : nearTriangles) {
+      const auto& corners = tree.triangles()[static_cast<std::size_t>(t)];
+      detail::FaceContact face;
+      if (!detail::faceContact(point, particlePosition(positions, corners[0]),
+                               particlePosition(positions, corners[1]),
+                               particlePosition(positions, corners[2]), springEdgeMargin, face) ||
+          !(face.gap < thickness))
+        continue;
+      const bool held = std::any_of(corners.begin(), corners.end(), [&](Index corner) {
+        return !(particleNearest(placed, positions, corner, range).distance > face.gap + dip);
+      });
+      if (held)
+        continue;
+      cloth::ContactSpring spring;
+      spring.count = 3;
+      spring.particles = {corners[0], corners[1], corners[2], 0};
+      spring.weights = {face.weights[0], face.weights[1], face.weights[2], 0.0};
+      spring.normal = face.normal;
+      spring.gap = face.gap;
+      spring.rest = thickness;
+      spring.obstacleNormalVelocity =
+          face.normal.dot(placed.surfaceVelocity(point.point + point.radius * face.normal));
+      spring.obstacle = placed.index;
+      spring.stiff = true;
+      spring.pushesObstacle = obstacle.properties.coupled && obstacle.body != nullptr &&
+                              obstacle.body->getInvMass() > 0.0f;
+      springs.push_back(spring);
+    }
+  }
+}
+
 }  // namespace largesteps::bullet
