@@ -23,6 +23,7 @@ struct SceneOptions {
   double slopeDegrees = 20.0;   // slope: the tilt of the box, degrees
   double friction = -1.0;       // < 0: the scene's friction coefficient
   bool coupled = true;          // hammock: whether the cloth pushes the dynamic box
+  double boxMass = 1.0;         // hammock: the box's mass, kg
   double rodRadius = 0.005;     // drape-rod: the rod's radius, m
   double plateHalfWidth = 0.25;  // drape-plate: half the plate's width across x, m
   double dropHeight = -1.0;     // drape scenes: < 0: the scene's height to drop the sheet from, m

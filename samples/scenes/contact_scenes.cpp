@@ -295,7 +295,7 @@ engine::Scene buildHammock(const SceneOptions& options) {
   const double height = 1.0;
   const Vector3 halfExtents(0.1, 0.05, 0.1);
   BodyDescription box = BodyDescription::dynamicBox(
-      "box", halfExtents, 1.0,
+      "box", halfExtents, options.boxMass,
       poseAt(Vector3(0.0, height + halfExtents.y() + 1.1 * kObstacleThickness, 0.0)));
   box.coupled = options.coupled;
   addBody(scene, options, box);
