@@ -34,6 +34,7 @@ const char* const kSceneFlagsHelp =
     "  --friction MU         Coulomb friction of the scene's obstacles (default: the scene's)\n"
     "  --slope DEGREES       the tilt of the slope scene's box (default 20)\n"
     "  --uncoupled           the hammock's box is not pushed by the cloth\n"
+    "  --rod-radius R        the drape-rod scene's rod radius, m (default 0.005)\n"
     "  --box-mass M          the hammock's box mass, kg (default 1)\n"
     "  --bar-speed V         the bar scene's speed through the sheet, m/s (default 3)\n"
     "  --bar-spin W          the bar scene's turning rate, rad/s (default 0)\n"
@@ -159,6 +160,8 @@ bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
     options.friction = arguments.number(flag, 0.0, 10.0);
   } else if (flag == "--slope") {
     options.slopeDegrees = arguments.number(flag, 0.0, 89.0);
+  } else if (flag == "--rod-radius") {
+    options.rodRadius = arguments.number(flag, 1e-4, 0.2);
   } else if (flag == "--box-mass") {
     options.boxMass = arguments.number(flag, 1e-3, 1e4);
   } else if (flag == "--bar-speed") {
