@@ -135,10 +135,6 @@ TEST_CASE("a sheet dropped fast onto a rod or a wire thinner than its spacing, w
   for (const double rodRadius : {0.005, 0.001}) {
     for (const double dropHeight : {1.5, 3.6}) {
       for (const int resolution : {8, 16, 32}) {
-        // The 1 mm wire holds the sheet at 32x32 only: at 8x8 and 16x16 (edges of 14 and 6.7 cm)
-        // steps halve to the floor there and the wire ends through triangles (README, "Contact").
-        if (rodRadius < 0.002 && resolution < 32)
-          continue;
         INFO("radius " << rodRadius << " m, dropped from " << dropHeight << " m, resolution "
                        << resolution);
         samples::SceneOptions options = contactOptions(resolution);
@@ -152,8 +148,11 @@ TEST_CASE("a sheet dropped fast onto a rod or a wire thinner than its spacing, w
         });
         CAPTURE(lowestTop, watch.mostAttempts, watch.peakStrain);
         requireClean(watch);
-        CHECK(lowestTop > rodHeight);                     // held on the rod, not through it
-        CHECK(lowestTop < rodHeight + rodRadius + 0.02);  // and lying on it, not floating
+        CHECK(lowestTop > rodHeight);  // held on the rod, not through it
+        // And lying on it, not floating: an edge over the rod is held at the 2 mm margin and its
+        // particles lie lower, at most half the spacing (14 cm at 8x8) above it.
+        const double spacing = 1.0 / (resolution - 1);  // m
+        CHECK(lowestTop < rodHeight + rodRadius + 0.002 + 0.5 * spacing);
         CHECK(watch.peakStrain <= 0.1 + 1e-6);
       }
     }
@@ -185,9 +184,7 @@ TEST_CASE("a sheet dropped onto thin plates, face up and edge-on, and onto a cub
       // At 16x16 (edges of 6.7 cm) the cube's corner pokes 5.4 mm into a triangle between its
       // particles, which no contact holds yet (README, "Contact": what continuous contact still
       // lacks); the face-point crossing test catches it passing through, not resting inside.
-      // So, at 16x16, does the blade's rim into an edge from a particle lying on it down the
-      // side (0.7 mm at the edge's far end, where the particle's own contact is meant to hold it).
-      if ((std::string(c.name) == "corner" || std::string(c.name) == "blade") && resolution == 16)
+      if (std::string(c.name) == "corner" && resolution == 16)
         continue;
       SECTION(std::string(c.name) + " at " + std::to_string(resolution)) {
         samples::SceneOptions options = contactOptions(resolution);

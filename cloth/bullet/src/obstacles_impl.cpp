@@ -300,8 +300,13 @@ void BulletObstacles::Impl::edgeSpring(const Placed& placed, const Vector& posit
     }
   }
   const double gap = best.surface.distance;
-  if (!(best.s > springEdgeMargin && best.s < 1.0 - springEdgeMargin && gap < thickness &&
-        endA.distance > gap + dip && endB.distance > gap + dip)) {
+  // Where the particles' own contacts hold the edge well enough, no spring: its nearest point
+  // near an end, or an end about as near as the edge. An edge inside the shape is held all the
+  // same: from a particle on a blade's 2 mm rim, the edge down the side clipped the rim's far
+  // corner by 0.7 mm (at s = 0.95), and nothing pushed it out.
+  const bool heldByEnds = !(best.s > springEdgeMargin && best.s < 1.0 - springEdgeMargin &&
+                            endA.distance > gap + dip && endB.distance > gap + dip);
+  if (!(gap < thickness) || (heldByEnds && !(gap < 0.0))) {
     return;
   }
   cloth::ContactSpring spring;
