@@ -91,18 +91,40 @@ double highestParticle(const cloth::Cloth& cloth) {
   return highest;
 }
 
+// A sheet dropped onto a body: the run watched, and the highest particle's height, lowest over
+// the frames from `settledFrom` on (after the sheet landed), m.
+struct Landing {
+  Watch watch;
+  double lowestTop = 1e9;
+};
+
+Landing watchLanding(engine::Scene& scene, int frames, int settledFrom) {
+  Landing landing;
+  const cloth::Cloth& cloth = testing::firstCloth(scene);
+  landing.watch = runWatching(scene, frames, false, [&](int frame) {
+    if (frame >= settledFrom) landing.lowestTop = std::min(landing.lowestTop, highestParticle(cloth));
+  });
+  CAPTURE(landing.lowestTop, landing.watch.mostAttempts, landing.watch.peakStrain);
+  requireClean(landing.watch);
+  CHECK(landing.watch.peakStrain <= 0.1 + 1e-6);
+  return landing;
+}
+
 }  // namespace
 
 TEST_CASE("a sheet drapes over a sphere, a box and a capsule without entering them",
           "[contact][scene]") {
+  // After 3 s (measured: the largest speed 2.2, 37 and 3.1 mm/s, the peak strain 2.4%, 1.4%
+  // and 3.9%; the sheet over the box's edges still creeps).
   struct Case {
     const char* name;
     engine::Scene (*build)(const samples::SceneOptions&);
-    double top;  // m, the obstacle's highest point
+    double top;        // m, the obstacle's highest point
+    double restSpeed;  // m/s, the largest particle speed at the end
   };
-  const Case cases[] = {{"drape-sphere", samples::buildDrapeSphere, 0.8},
-                        {"drape-box", samples::buildDrapeBox, 0.5},
-                        {"drape-capsule", samples::buildDrapeCapsule, 0.55}};
+  const Case cases[] = {{"drape-sphere", samples::buildDrapeSphere, 0.8, 0.01},
+                        {"drape-box", samples::buildDrapeBox, 0.5, 0.05},
+                        {"drape-capsule", samples::buildDrapeCapsule, 0.55, 0.01}};
   for (const Case& c : cases) {
     SECTION(c.name) {
       engine::Scene scene = c.build(contactOptions(24));
@@ -115,12 +137,11 @@ TEST_CASE("a sheet drapes over a sphere, a box and a capsule without entering th
       CHECK(cloth::particle(cloth.state().positions, middle).y() ==
             Approx(c.top + 0.01).margin(0.01));
       CHECK(lowestParticle(cloth) < c.top - 0.1);
-      CHECK(testing::maxSpeed(cloth) < 0.1);
-      CHECK(watch.peakStrain < 0.2);
+      CHECK(testing::maxSpeed(cloth) < c.restSpeed);
+      CHECK(watch.peakStrain < 0.06);
     }
   }
 }
-
 
 TEST_CASE("a sheet dropped fast onto a rod or a wire thinner than its spacing, with a thin "
           "margin, hangs on it",
@@ -141,19 +162,12 @@ TEST_CASE("a sheet dropped fast onto a rod or a wire thinner than its spacing, w
         options.rodRadius = rodRadius;
         options.dropHeight = dropHeight;
         engine::Scene scene = samples::buildDrapeRod(options);
-        cloth::Cloth& cloth = testing::firstCloth(scene);
-        double lowestTop = 1e9;  // the highest particle's height, lowest after the sheet landed
-        const Watch watch = runWatching(scene, 60, false, [&](int frame) {
-          if (frame >= 40) lowestTop = std::min(lowestTop, highestParticle(cloth));
-        });
-        CAPTURE(lowestTop, watch.mostAttempts, watch.peakStrain);
-        requireClean(watch);
+        const double lowestTop = watchLanding(scene, 60, 40).lowestTop;
         CHECK(lowestTop > rodHeight);  // held on the rod, not through it
         // And lying on it, not floating: an edge over the rod is held at the 2 mm margin and its
         // particles lie lower, at most half the spacing (14 cm at 8x8) above it.
         const double spacing = 1.0 / (resolution - 1);  // m
         CHECK(lowestTop < rodHeight + rodRadius + 0.002 + 0.5 * spacing);
-        CHECK(watch.peakStrain <= 0.1 + 1e-6);
       }
     }
   }
@@ -190,16 +204,9 @@ TEST_CASE("a sheet dropped onto thin plates, face up and edge-on, and onto a cub
         samples::SceneOptions options = contactOptions(resolution);
         options.plateHalfWidth = c.plateHalfWidth;
         engine::Scene scene = c.build(options);
-        cloth::Cloth& cloth = testing::firstCloth(scene);
-        double lowestTop = 1e9;  // the highest particle's height, lowest after the sheet landed
-        const Watch watch = runWatching(scene, 60, false, [&](int frame) {
-          if (frame >= 30) lowestTop = std::min(lowestTop, highestParticle(cloth));
-        });
-        CAPTURE(lowestTop, watch.mostAttempts, watch.peakStrain);
-        requireClean(watch);
+        const double lowestTop = watchLanding(scene, 60, 30).lowestTop;
         CHECK(lowestTop > c.top);
         CHECK(lowestTop < c.top + 0.03);
-        CHECK(watch.peakStrain <= 0.1 + 1e-6);
       }
     }
   }
