@@ -174,6 +174,36 @@ TEST_CASE("a sheet dropped fast onto a rod or a wire thinner than its spacing, w
 }
 
 
+TEST_CASE("a sheet balanced on a wire is held there by friction, and slides without it",
+          "[contact][continuous][friction]") {
+  // At 16x16 the 1 mm wire lies between particles: the sheet hangs on edge springs, whose
+  // Coulomb friction (on the contact point's slip, bounded by mu times the last step's load)
+  // holds it where it landed. Without friction the same sheet slides to and fro across the wire.
+  // Measured over frames 20-90: the centre of mass creeps at most 9.2 mm across the wire with
+  // friction 0.5 (the friction damper is capped at the spring's own damping), and swings 29 mm
+  // without friction.
+  auto drift = [](double friction) {
+    samples::SceneOptions options = contactOptions(16);
+    options.rodRadius = 0.001;
+    options.friction = friction;
+    options.frames = 90;
+    engine::Scene scene = samples::buildDrapeRod(options);
+    const cloth::Cloth& cloth = testing::firstCloth(scene);
+    double landed = 0.0, farthest = 0.0;  // m, the centre of mass across the wire (z)
+    const Watch watch = runWatching(scene, 90, false, [&](int frame) {
+      const double z = testing::centreOfMass(cloth).z();
+      if (frame == 20) landed = z;
+      if (frame > 20) farthest = std::max(farthest, std::abs(z - landed));
+    });
+    requireClean(watch);
+    return farthest;
+  };
+  const double held = drift(0.5), free = drift(0.0);
+  CAPTURE(held, free);
+  CHECK(held < 0.012);
+  CHECK(free > 0.02);
+}
+
 TEST_CASE("a sheet dropped onto thin plates, face up and edge-on, and onto a cube's corner rests "
           "on them, nothing through at any frame",
           "[contact][continuous][scene]") {

@@ -6,6 +6,10 @@ namespace largesteps::cloth {
 
 namespace {
 
+// m/s: below this slip an obstacle spring's friction damper stops growing (the Coulomb bound
+// divided by it caps the damping, with the spring's own strong damping).
+constexpr double kStickingSpeed = 1e-3;
+
 struct SpringCoefficients {
   double stiffness;  // k, N/m
   double damping;    // c, N s/m
@@ -52,11 +56,25 @@ void addContactSprings(const std::vector<ContactSpring>& springs, const ContactS
     const double scalar = -k * (spring.gap - spring.rest + displacement) - c * rate;
     const Matrix3 normalOuter = spring.normal * spring.normal.transpose();
     const double matrixScale = h * c + h * h * k;
+    // Coulomb friction of an obstacle spring, as a tangential damper on the contact point's
+    // slip: d |slip| <= mu N, and d at most the spring's own strong damping c, so that a slow
+    // slip under load is held (it sticks, within the damper's creep) and a fast one slides at the
+    // Coulomb bound. Without it a sheet balanced on a 1 mm wire slid off sideways.
+    const Matrix3 tangent = Matrix3::Identity() - normalOuter;
+    Vector3 slip = -spring.obstacleVelocity;
+    for (int a = 0; a < spring.count; ++a)
+      slip += spring.weights[a] * particle(velocities, spring.particles[a]);
+    slip = tangent * slip;
+    const double coulomb = spring.friction * spring.frictionLoad;  // N
+    const double friction =
+        coulomb > 0.0 ? std::min(c, coulomb / std::max(slip.norm(), kStickingSpeed)) : 0.0;
     for (int a = 0; a < spring.count; ++a) {
-      particle(rightHandSide, spring.particles[a]) += h * scalar * spring.weights[a] * spring.normal;
+      particle(rightHandSide, spring.particles[a]) +=
+          h * spring.weights[a] * (scalar * spring.normal - friction * slip);
       for (int b = 0; b < spring.count; ++b) {
         matrix.addExtraBlock(spring.particles[a], spring.particles[b],
-                             (matrixScale * spring.weights[a] * spring.weights[b]) * normalOuter);
+                             (spring.weights[a] * spring.weights[b]) *
+                                 (matrixScale * normalOuter + (h * friction) * tangent));
       }
     }
   }

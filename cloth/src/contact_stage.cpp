@@ -187,6 +187,7 @@ StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettin
     for (int k = 0; k < spring.count; ++k)
       load = std::max(load, edgeLoad_[spring.particles[k]]);
     spring.loadStiffness = load / (kEdgeLoadGive * spring.rest);
+    spring.frictionLoad = load;
   }
   springs_.insert(springs_.end(), selfSprings_.begin(), selfSprings_.end());
   springs_.insert(springs_.end(), crossingSprings_.begin(), crossingSprings_.end());

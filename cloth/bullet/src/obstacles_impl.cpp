@@ -316,8 +316,14 @@ void BulletObstacles::Impl::edgeSpring(const Placed& placed, const Vector& posit
   spring.normal = best.surface.normal;
   spring.gap = gap;
   spring.rest = thickness;
-  spring.obstacleNormalVelocity =
-      best.surface.normal.dot(placed.surfaceVelocity(best.surface.point));
+  spring.obstacleVelocity = placed.surfaceVelocity(best.surface.point);
+  spring.obstacleNormalVelocity = best.surface.normal.dot(spring.obstacleVelocity);
+  // Friction where the spring carries the edge alone, its particles not in contact themselves
+  // (their own contacts' Coulomb friction holds them; a second, viscous one beside it kept a sheet
+  // draped on a sphere moving at 16 mm/s).
+  const bool alone = !(endA.distance < range) && !(endB.distance < range);
+  spring.friction = placed.still() && alone ? static_cast<double>(obstacle.object->getFriction())
+                                            : 0.0;
   spring.obstacle = placed.index;
   spring.stiff = true;
   const Obstacle& springOwner = *placed.obstacle;
@@ -384,8 +390,10 @@ void BulletObstacles::Impl::faceSprings(const Placed& placed, detail::ParticleTr
       spring.normal = face.normal;
       spring.gap = face.gap;
       spring.rest = thickness;
-      spring.obstacleNormalVelocity =
-          face.normal.dot(placed.surfaceVelocity(point.point + point.radius * face.normal));
+      spring.obstacleVelocity = placed.surfaceVelocity(point.point + point.radius * face.normal);
+      spring.obstacleNormalVelocity = face.normal.dot(spring.obstacleVelocity);
+      spring.friction =
+          placed.still() ? static_cast<double>(obstacle.object->getFriction()) : 0.0;
       spring.obstacle = placed.index;
       spring.stiff = true;
       spring.pushesObstacle = obstacle.properties.coupled && obstacle.body != nullptr &&

@@ -84,6 +84,12 @@ struct BulletObstacles::Impl {
     Vector3 surfaceVelocity(const Vector3& point) const {
       return obstacle->linearVelocity + obstacle->angularVelocity.cross(point - pose.translation);
     }
+    // Not moving: its springs take friction (on a moving body, a bound from the last step's
+    // load dragged the swept sheet to 12.6% strain).
+    bool still() const {
+      return obstacle->linearVelocity.squaredNorm() == 0.0 &&
+             obstacle->angularVelocity.squaredNorm() == 0.0;
+    }
   };
 
   explicit Impl(btCollisionWorld& collisionWorld) : world(collisionWorld) {}

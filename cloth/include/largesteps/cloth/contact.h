@@ -59,6 +59,12 @@ struct ContactSpring {
   // N/m: the least stiffness of an obstacle-edge spring, from the load its particles carried in
   // the last accepted step (contact_stage.h); 0 for the others.
   double loadStiffness = 0.0;
+  // An obstacle spring's Coulomb friction: its coefficient, the obstacle's surface velocity at
+  // the contact point (m/s) and the normal load it bounds (N, the last accepted step's force on
+  // its particles); 0 for cloth-cloth springs and springs on a body the cloth pushes.
+  double friction = 0.0;
+  Vector3 obstacleVelocity = Vector3::Zero();
+  double frictionLoad = 0.0;
 };
 
 // Settings of the contact response; every one is reachable from ClothSettings.
