@@ -629,7 +629,7 @@ TEST_CASE("an edge over a box edge gets a spring when both ends are farther", "[
       CHECK((spring.normal - normal).norm() < 1e-5);
       CHECK(spring.gap == Approx(0.01 * std::sqrt(2.0)).margin(2e-6));
       CHECK(spring.rest == thickness);
-      CHECK(spring.obstacleNormalVelocity == Approx(normal.dot(velocity)).margin(1e-6));
+      CHECK(spring.obstacleNormalVelocity() == Approx(normal.dot(velocity)).margin(1e-6));
       CHECK(spring.obstacle == index);
       CHECK(spring.stiff);
       // The gap is the spring's own definition: sum w n . x - n . p with p on the box edge.

@@ -77,20 +77,6 @@ void requireClean(const Watch& watch) {
   if (watch.intersections >= 0) CHECK(watch.intersections == 0);
 }
 
-double lowestParticle(const cloth::Cloth& cloth) {
-  double lowest = 1e9;
-  for (cloth::Index p = 0; p < cloth.asset().particleCount(); ++p)
-    lowest = std::min(lowest, cloth::particle(cloth.state().positions, p).y());
-  return lowest;
-}
-
-double highestParticle(const cloth::Cloth& cloth) {
-  double highest = -1e9;
-  for (cloth::Index p = 0; p < cloth.asset().particleCount(); ++p)
-    highest = std::max(highest, cloth::particle(cloth.state().positions, p).y());
-  return highest;
-}
-
 // A sheet dropped onto a body: the run watched, and the highest particle's height, lowest over
 // the frames from `settledFrom` on (after the sheet landed), m.
 struct Landing {
@@ -102,7 +88,7 @@ Landing watchLanding(engine::Scene& scene, int frames, int settledFrom) {
   Landing landing;
   const cloth::Cloth& cloth = testing::firstCloth(scene);
   landing.watch = runWatching(scene, frames, false, [&](int frame) {
-    if (frame >= settledFrom) landing.lowestTop = std::min(landing.lowestTop, highestParticle(cloth));
+    if (frame >= settledFrom) landing.lowestTop = std::min(landing.lowestTop, testing::highestHeight(cloth));
   });
   CAPTURE(landing.lowestTop, landing.watch.mostAttempts, landing.watch.peakStrain);
   requireClean(landing.watch);
@@ -136,7 +122,7 @@ TEST_CASE("a sheet drapes over a sphere, a box and a capsule without entering th
       const cloth::Index middle = 12 * 24 + 12;
       CHECK(cloth::particle(cloth.state().positions, middle).y() ==
             Approx(c.top + 0.01).margin(0.01));
-      CHECK(lowestParticle(cloth) < c.top - 0.1);
+      CHECK(testing::lowestHeight(cloth) < c.top - 0.1);
       CHECK(testing::maxSpeed(cloth) < c.restSpeed);
       CHECK(watch.peakStrain < 0.06);
     }

@@ -3,9 +3,10 @@
 // from the solver's collision code (cloth/bullet) so that it can check it: signed distances of
 // the shapes as the scene described them (engine::ShapeDescription, not Bullet's shapes), and
 // minimum searches over segments and triangles. For a convex solid the signed distance is a
-// convex function of position, so along a segment, and over a triangle, it has one minimum:
-// a golden-section search finds it (nested, over a triangle: the minimum over one coordinate is still
-// convex in the other).
+// convex function of position, so along a segment it has one minimum, which a golden-section
+// search finds. Over a triangle the search is nested: the minimum over the segments from one
+// corner to the points of the opposite edge is unimodal along that edge (seen from the corner,
+// each sublevel set of the distance covers one interval of it).
 //
 // What a frame's checks are (FrameJudge): after every frame, no particle inside a body, no cloth
 // triangle through one (a corner or a rod between the particles counts), and no particle whose

@@ -46,13 +46,6 @@ cloth::FrameProfile checkedFrame(engine::Scene& scene, double strainBound) {
   return profile;
 }
 
-double lowestHeight(const cloth::Cloth& cloth) {
-  double lowest = 1e9;
-  for (cloth::Index p = 0; p < cloth.asset().particleCount(); ++p)
-    lowest = std::min(lowest, cloth::particle(cloth.state().positions, p).y());
-  return lowest;
-}
-
 // The largest distance of an attached particle from where its body carries its attachment
 // point (exactly there after every frame, body_attachments.h).
 double attachmentError(engine::Scene& scene) {
@@ -78,7 +71,7 @@ TEST_CASE("cape: the cape follows the walking character, never inside it", "[sam
   for (int frame = 0; frame < 120; ++frame) {
     checkedFrame(run.scene, 0.1);
     CHECK(attachmentError(run.scene) < 1e-9);
-    CHECK(lowestHeight(testing::firstCloth(run.scene)) > 0.2);  // it hangs, it never drags
+    CHECK(testing::lowestHeight(testing::firstCloth(run.scene)) > 0.2);  // it hangs, it never drags
   }
   // The character went somewhere, and the cape with it: its centre stays within a cape's
   // length of the torso.
@@ -150,7 +143,7 @@ TEST_CASE("skirt: the skirt turns with the twisting hips and never passes throug
       CHECK(testing::countIntersectingTrianglePairs(cloth.asset(), cloth.state().positions) == 0);
     }
   }
-  CHECK(lowestHeight(testing::firstCloth(run.scene)) > 0.2);  // the hem clears the ground
+  CHECK(testing::lowestHeight(testing::firstCloth(run.scene)) > 0.2);  // the hem clears the ground
 }
 
 TEST_CASE("cape: on a 1 ms budget, particles the legs push inside are put back instead of "

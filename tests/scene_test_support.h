@@ -28,6 +28,21 @@ inline double maxSpeed(const cloth::Cloth& cloth) {
   return speed;
 }
 
+// The lowest and the highest particle's height (y), m.
+inline double lowestHeight(const cloth::Cloth& cloth) {
+  double lowest = 1e9;
+  for (cloth::Index p = 0; p < cloth.asset().particleCount(); ++p)
+    lowest = std::min(lowest, cloth::particle(cloth.state().positions, p).y());
+  return lowest;
+}
+
+inline double highestHeight(const cloth::Cloth& cloth) {
+  double highest = -1e9;
+  for (cloth::Index p = 0; p < cloth.asset().particleCount(); ++p)
+    highest = std::max(highest, cloth::particle(cloth.state().positions, p).y());
+  return highest;
+}
+
 inline cloth::Vector3 centreOfMass(const cloth::Cloth& cloth) {
   cloth::Vector3 sum = cloth::Vector3::Zero();
   double mass = 0.0;

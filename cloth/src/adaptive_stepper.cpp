@@ -309,7 +309,6 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
 
     // Decide.
     const bool accepted = keptByChecks(step.verdict);
-
     if (!accepted && !atFloor && settings.adaptive) {
       frame.add(step);
       widestStep = std::max(h / 2.0, floor);

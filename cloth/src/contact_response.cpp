@@ -49,10 +49,10 @@ void addContactSprings(const std::vector<ContactSpring>& springs, const ContactS
   const double h = stepSize;
   for (const ContactSpring& spring : springs) {
     const auto [k, c] = coefficientsOf(spring, settings, h, masses);
-    const double rate = alongGradient(spring, velocities) - spring.obstacleNormalVelocity;
+    const double rate = alongGradient(spring, velocities) - spring.obstacleNormalVelocity();
     const double displacement = h * alongGradient(spring, velocities) +
                                 alongGradient(spring, correction) -
-                                h * spring.obstacleNormalVelocity;
+                                h * spring.obstacleNormalVelocity();
     const double scalar = -k * (spring.gap - spring.rest + displacement) - c * rate;
     const Matrix3 normalOuter = spring.normal * spring.normal.transpose();
     const double matrixScale = h * c + h * h * k;
@@ -60,21 +60,27 @@ void addContactSprings(const std::vector<ContactSpring>& springs, const ContactS
     // slip: d |slip| <= mu N, and d at most the spring's own strong damping c, so that a slow
     // slip under load is held (it sticks, within the damper's creep) and a fast one slides at the
     // Coulomb bound. Without it a sheet balanced on a 1 mm wire slid off sideways.
-    const Matrix3 tangent = Matrix3::Identity() - normalOuter;
-    Vector3 slip = -spring.obstacleVelocity;
-    for (int a = 0; a < spring.count; ++a)
-      slip += spring.weights[a] * particle(velocities, spring.particles[a]);
-    slip = tangent * slip;
     const double coulomb = spring.friction * spring.frictionLoad;  // N
-    const double friction =
-        coulomb > 0.0 ? std::min(c, coulomb / std::max(slip.norm(), kStickingSpeed)) : 0.0;
+    Matrix3 tangent = Matrix3::Zero();
+    Vector3 slip = Vector3::Zero();  // m/s
+    double friction = 0.0;           // N s/m
+    if (coulomb > 0.0) {
+      tangent = Matrix3::Identity() - normalOuter;
+      slip = -spring.obstacleVelocity;
+      for (int a = 0; a < spring.count; ++a)
+        slip += spring.weights[a] * particle(velocities, spring.particles[a]);
+      slip = tangent * slip;
+      friction = std::min(c, coulomb / std::max(slip.norm(), kStickingSpeed));
+    }
     for (int a = 0; a < spring.count; ++a) {
-      particle(rightHandSide, spring.particles[a]) +=
-          h * spring.weights[a] * (scalar * spring.normal - friction * slip);
+      particle(rightHandSide, spring.particles[a]) += h * scalar * spring.weights[a] * spring.normal;
+      if (friction > 0.0)
+        particle(rightHandSide, spring.particles[a]) -= (h * spring.weights[a] * friction) * slip;
       for (int b = 0; b < spring.count; ++b) {
-        matrix.addExtraBlock(spring.particles[a], spring.particles[b],
-                             (spring.weights[a] * spring.weights[b]) *
-                                 (matrixScale * normalOuter + (h * friction) * tangent));
+        Matrix3 block = (matrixScale * spring.weights[a] * spring.weights[b]) * normalOuter;
+        if (friction > 0.0)
+          block += (h * friction * spring.weights[a] * spring.weights[b]) * tangent;
+        matrix.addExtraBlock(spring.particles[a], spring.particles[b], block);
       }
     }
   }
@@ -116,8 +122,8 @@ double springForceAtEnd(const ContactSpring& spring, const ContactSettings& sett
                         const Vector& end, const Vector& endVelocities) {
   const auto [k, c] = coefficientsOf(spring, settings, stepSize, masses);
   const double gapAtEnd = spring.gap + alongGradient(spring, end) - alongGradient(spring, start) -
-                          stepSize * spring.obstacleNormalVelocity;
-  const double rate = alongGradient(spring, endVelocities) - spring.obstacleNormalVelocity;
+                          stepSize * spring.obstacleNormalVelocity();
+  const double rate = alongGradient(spring, endVelocities) - spring.obstacleNormalVelocity();
   const double stretch = gapAtEnd < spring.rest ? gapAtEnd - spring.rest : 0.0;
   return -k * stretch - c * rate;
 }

@@ -58,8 +58,7 @@ void BulletObstacles::applyImpulses(double share) {
   for (auto& obstacle : impl_->obstacles) {
     const bool gathered =
         obstacle.linearImpulse.squaredNorm() > 0.0 || obstacle.angularImpulse.squaredNorm() > 0.0;
-    if (gathered && obstacle.properties.coupled && obstacle.body != nullptr &&
-        obstacle.body->getInvMass() > 0.0f) {
+    if (gathered && obstacle.pushed()) {
       obstacle.body->applyCentralImpulse(detail::toBullet(share * obstacle.linearImpulse));
       obstacle.body->applyTorqueImpulse(detail::toBullet(share * obstacle.angularImpulse));
       obstacle.body->activate(true);
@@ -250,12 +249,14 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
     const bool sweeps = !m.features.empty() || relativeMove > reach;
     tree.query(m.box(atEnd, reach + (sweeps ? relativeMove : 0.0), cloth), m.nearParticles);
     m.nextStamp();
-    // Whether the particle's path relative to the body (from its start carried into the body's
-    // end pose, straight to its end) went inside a part: a path shorter than the end distance
-    // cannot have.
+    // A particle's start position relative to the body, carried into the body's end pose.
+    const auto carried = [&](Index particle) {
+      return detail::carriedToEnd(atStart.pose, atEnd.pose, particlePosition(start, particle));
+    };
+    // Whether the particle's path relative to the body (from its carried start straight to its
+    // end) went inside a part: a path shorter than the end distance cannot have.
     const auto pathThrough = [&](Index particle, double endDistance) {
-      const Vector3 from =
-          detail::carriedToEnd(atStart.pose, atEnd.pose, particlePosition(start, particle));
+      const Vector3 from = carried(particle);
       const Vector3 to = particlePosition(end, particle);
       if (!((to - from).norm() > endDistance))
         return false;
@@ -297,10 +298,8 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
     const auto sweptOver = [&](Index a, Index b, double lowest) {
       if (m.features.empty())
         return false;
-      const Vector3 a0 =
-          detail::carriedToEnd(atStart.pose, atEnd.pose, particlePosition(start, a));
-      const Vector3 b0 =
-          detail::carriedToEnd(atStart.pose, atEnd.pose, particlePosition(start, b));
+      const Vector3 a0 = carried(a);
+      const Vector3 b0 = carried(b);
       const Vector3 a1 = particlePosition(end, a), b1 = particlePosition(end, b);
       if (lowest > std::max((a1 - a0).norm(), (b1 - b0).norm()))
         return false;
@@ -339,11 +338,8 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
         for (std::size_t k = 0; k < parts.size() && lowest < -penetrationTolerance; ++k) {
           through = detail::segmentPenetrates(parts[k], atEnd.partPoses[k], a, b,
                                               penetrationTolerance, meshRange) &&
-                    !detail::segmentPenetrates(
-                        parts[k], atEnd.partPoses[k],
-                        detail::carriedToEnd(atStart.pose, atEnd.pose, particlePosition(start, first)),
-                        detail::carriedToEnd(atStart.pose, atEnd.pose, particlePosition(start, second)),
-                        penetrationTolerance, meshRange);
+                    !detail::segmentPenetrates(parts[k], atEnd.partPoses[k], carried(first),
+                                               carried(second), penetrationTolerance, meshRange);
           if (through)
             break;
         }
@@ -360,13 +356,12 @@ int BulletObstacles::checkStep(const cloth::ClothAsset& asset, const cloth::Vect
     for (const detail::FacePoint& point : m.facePoints) {
       m.trianglesNear(tree, point.point, point.radius + reach + relativeMove);
       for (const Index t : m.nearTriangles) {
-        const auto& corners = tree.triangles()[static_cast<std::size_t>(t)];
+        const auto& corners = tree.triangle(t);
         cloth::LinearMotion motion;
         motion.start[0] = motion.end[0] = point.point;
         for (int k = 0; k < 3; ++k) {
           const auto corner = static_cast<std::size_t>(k);
-          motion.start[corner + 1] = detail::carriedToEnd(
-              atStart.pose, atEnd.pose, particlePosition(start, corners[corner]));
+          motion.start[corner + 1] = carried(corners[corner]);
           motion.end[corner + 1] = particlePosition(end, corners[corner]);
         }
         detail::FaceContact face;

@@ -15,26 +15,14 @@ void facePoints(const ShapePart& part, const Pose& pose, double longestEdge, dou
         const Vector3 local((corner & 1) ? part.halfExtents.x() : -part.halfExtents.x(),
                             (corner & 2) ? part.halfExtents.y() : -part.halfExtents.y(),
                             (corner & 4) ? part.halfExtents.z() : -part.halfExtents.z());
-        FacePoint point;
-        point.point = pose.toWorld(local);
-        point.centre = centre;
-        point.corner = true;
-        for (int axis = 0; axis < 3; ++axis) {
-          Vector3 outward = Vector3::Zero();
-          outward[axis] = local[axis] > 0.0 ? 1.0 : -1.0;
-          point.faceNormals[static_cast<std::size_t>(axis)] = pose.rotation * outward;
-        }
-        points.push_back(point);
+        points.push_back({pose.toWorld(local), centre, 0.0});
       }
       return;
     }
     case ShapeKind::sphere:
       if (smallRadius) {
         const Vector3 centre = pose.toWorld(Vector3::Zero());
-        FacePoint point;
-        point.point = point.centre = centre;
-        point.radius = part.radius;
-        points.push_back(point);
+        points.push_back({centre, centre, part.radius});
       }
       return;
     case ShapeKind::capsule:
@@ -43,10 +31,7 @@ void facePoints(const ShapePart& part, const Pose& pose, double longestEdge, dou
         axis[part.upAxis] = part.halfHeight;
         for (const double side : {-1.0, 1.0}) {
           const Vector3 end = pose.toWorld(side * axis);
-          FacePoint point;
-          point.point = point.centre = end;
-          point.radius = part.radius;
-          points.push_back(point);
+          points.push_back({end, end, part.radius});
         }
       }
       return;
@@ -75,16 +60,6 @@ bool faceContact(const FacePoint& point, const Vector3& a, const Vector3& b, con
   // The cloth's side is away from the body's centre.
   if (normal.dot(nearest - point.centre) < 0.0)
     normal = -normal;
-  // A box's corner meets a triangle facing it, not one facing against one of its faces by more
-  // than 60 degrees: there the face (or the body beyond) is what the triangle lies against, and
-  // the particle and edge contacts hold it. A triangle hanging beside a table's leg, nearly
-  // parallel to the line from the leg's top corner to its centre, got a gap of -1.6 cm from that
-  // corner, and a spring that tore the tablecloth; so did one on the table's top from its bottom
-  // corners. Under a hammock's box, triangles tilted up to 60 degrees against a bottom corner's
-  // side faces are held by it.
-  if (point.corner && std::any_of(point.faceNormals.begin(), point.faceNormals.end(),
-                                  [&](const Vector3& face) { return normal.dot(face) < -0.5; }))
-    return false;
   contact.weights = {alpha, beta, gamma};
   contact.normal = normal;
   contact.gap = normal.dot(nearest - point.point) - point.radius;

@@ -20,10 +20,7 @@ namespace largesteps::bullet::detail {
 struct FacePoint {
   Vector3 point = Vector3::Zero();   // m, world
   Vector3 centre = Vector3::Zero();  // m, world, inside the body
-  double radius = 0.0;               // m
-  // A box's corner, and its three faces' outward normals (world; zero for other points).
-  bool corner = false;
-  std::array<Vector3, 3> faceNormals{Vector3::Zero(), Vector3::Zero(), Vector3::Zero()};
+  double radius = 0.0;               // m; 0 for a box's corner
 };
 
 // The face points of a part at `pose`: a box's eight corners; a sphere's centre and a capsule's
@@ -39,8 +36,7 @@ struct FaceContact {
 };
 
 // Whether the point projects into the triangle's interior, each barycentric coordinate above
-// `margin` (nearer an edge the edge and particle contacts take it), and for a box's corner, a
-// triangle facing none of its faces by more than 60 degrees against it; fills `contact` then.
+// `margin` (nearer an edge the edge and particle contacts take it); fills `contact` then.
 bool faceContact(const FacePoint& point, const Vector3& a, const Vector3& b, const Vector3& c,
                  double margin, FaceContact& contact);
 

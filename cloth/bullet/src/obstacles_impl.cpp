@@ -234,9 +234,7 @@ cloth::ObstacleContact BulletObstacles::Impl::contact(const Placed& placed, Inde
   result.thickness = placed.obstacle->properties.thickness;
   result.friction = static_cast<double>(placed.obstacle->object->getFriction());
   result.obstacle = placed.index;
-  const Obstacle& owner = *placed.obstacle;
-  result.pushesObstacle =
-      owner.properties.coupled && owner.body != nullptr && owner.body->getInvMass() > 0.0f;
+  result.pushesObstacle = placed.obstacle->pushed();
   return result;
 }
 
@@ -317,19 +315,17 @@ void BulletObstacles::Impl::edgeSpring(const Placed& placed, const Vector& posit
   spring.gap = gap;
   spring.rest = thickness;
   spring.obstacleVelocity = placed.surfaceVelocity(best.surface.point);
-  spring.obstacleNormalVelocity = best.surface.normal.dot(spring.obstacleVelocity);
   // Friction where the spring carries the edge alone, its particles not in contact themselves
   // (their own contacts' Coulomb friction holds them; a second, viscous one beside it kept a sheet
   // draped on a sphere moving at 16 mm/s).
+  // Nor on a moving body: a bound from the last step's load dragged the swept sheet to 12.6%
+  // strain.
   const bool alone = !(endA.distance < range) && !(endB.distance < range);
-  spring.friction = placed.still() && alone ? static_cast<double>(obstacle.object->getFriction())
-                                            : 0.0;
+  spring.friction =
+      !obstacle.moving && alone ? static_cast<double>(obstacle.object->getFriction()) : 0.0;
   spring.obstacle = placed.index;
   spring.stiff = true;
-  const Obstacle& springOwner = *placed.obstacle;
-  spring.pushesObstacle =
-      springOwner.properties.coupled && springOwner.body != nullptr &&
-      springOwner.body->getInvMass() > 0.0f;
+  spring.pushesObstacle = obstacle.pushed();
   springs.push_back(spring);
 }
 
@@ -367,11 +363,11 @@ void BulletObstacles::Impl::faceSprings(const Placed& placed, detail::ParticleTr
     // from them tore the tablecloth at the table's corners (a push on the one free particle of
     // a triangle lying over the corner, 130% strain at any step size) and, held only where all
     // three particles were free, still tripled its steps (README, "Contact").
-    if (point.corner)
+    if (!(point.radius > 0.0))
       continue;
     trianglesNear(tree, point.point, point.radius + thickness + longestEdge);
     for (const Index t : nearTriangles) {
-      const auto& corners = tree.triangles()[static_cast<std::size_t>(t)];
+      const auto& corners = tree.triangle(t);
       detail::FaceContact face;
       if (!detail::faceContact(point, particlePosition(positions, corners[0]),
                                particlePosition(positions, corners[1]),
@@ -391,13 +387,10 @@ void BulletObstacles::Impl::faceSprings(const Placed& placed, detail::ParticleTr
       spring.gap = face.gap;
       spring.rest = thickness;
       spring.obstacleVelocity = placed.surfaceVelocity(point.point + point.radius * face.normal);
-      spring.obstacleNormalVelocity = face.normal.dot(spring.obstacleVelocity);
-      spring.friction =
-          placed.still() ? static_cast<double>(obstacle.object->getFriction()) : 0.0;
+      spring.friction = !obstacle.moving ? static_cast<double>(obstacle.object->getFriction()) : 0.0;
       spring.obstacle = placed.index;
       spring.stiff = true;
-      spring.pushesObstacle = obstacle.properties.coupled && obstacle.body != nullptr &&
-                              obstacle.body->getInvMass() > 0.0f;
+      spring.pushesObstacle = obstacle.pushed();
       springs.push_back(spring);
     }
   }

@@ -72,6 +72,9 @@ struct BulletObstacles::Impl {
     bool moving = false;
     Vector3 linearImpulse = Vector3::Zero();   // N s
     Vector3 angularImpulse = Vector3::Zero();  // N m s, about the frame-start centre
+
+    // A coupled dynamic body: the cloth's contacts and springs push it back.
+    bool pushed() const { return properties.coupled && body != nullptr && body->getInvMass() > 0.0f; }
   };
 
   // An obstacle where it is at one query time.
@@ -83,12 +86,6 @@ struct BulletObstacles::Impl {
 
     Vector3 surfaceVelocity(const Vector3& point) const {
       return obstacle->linearVelocity + obstacle->angularVelocity.cross(point - pose.translation);
-    }
-    // Not moving: its springs take friction (on a moving body, a bound from the last step's
-    // load dragged the swept sheet to 12.6% strain).
-    bool still() const {
-      return obstacle->linearVelocity.squaredNorm() == 0.0 &&
-             obstacle->angularVelocity.squaredNorm() == 0.0;
     }
   };
 

@@ -68,19 +68,18 @@ ParticleTree::ParticleTree(const cloth::ClothAsset* asset, const cloth::Vector& 
           static_cast<cloth::Index>(e);
     }
   }
-  for (const auto& triangle : asset->triangles())
-    triangles_.push_back(triangle.particles);
+  const auto& triangles = asset->triangles();
   triangleStart_.assign(static_cast<std::size_t>(count) + 1, 0);
-  for (const auto& triangle : triangles_) {
-    for (const cloth::Index corner : triangle)
+  for (const auto& triangle : triangles) {
+    for (const cloth::Index corner : triangle.particles)
       ++triangleStart_[static_cast<std::size_t>(corner) + 1];
   }
   for (std::size_t i = 1; i < triangleStart_.size(); ++i)
     triangleStart_[i] += triangleStart_[i - 1];
-  incidentTriangles_.resize(3 * triangles_.size());
+  incidentTriangles_.resize(3 * triangles.size());
   fill.assign(triangleStart_.begin(), triangleStart_.end() - 1);
-  for (std::size_t t = 0; t < triangles_.size(); ++t) {
-    for (const cloth::Index corner : triangles_[t])
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    for (const cloth::Index corner : triangles[t].particles)
       incidentTriangles_[static_cast<std::size_t>(fill[static_cast<std::size_t>(corner)]++)] =
           static_cast<cloth::Index>(t);
   }

@@ -44,9 +44,11 @@ class ParticleTree {
     return incidentEdges_.data() + incidentStart_[particle + 1];
   }
 
-  // The cloth's triangles (particle triples), and the indices of those with `particle` as a
-  // corner.
-  const std::vector<std::array<cloth::Index, 3>>& triangles() const { return triangles_; }
+  // The asset's triangle `t` (its three particles), and the indices of the triangles with
+  // `particle` as a corner.
+  const std::array<cloth::Index, 3>& triangle(cloth::Index t) const {
+    return asset_->triangles()[static_cast<std::size_t>(t)].particles;
+  }
   const cloth::Index* trianglesBegin(cloth::Index particle) const {
     return incidentTriangles_.data() + triangleStart_[particle];
   }
@@ -66,7 +68,6 @@ class ParticleTree {
   const std::array<cloth::Index, 2>* assetEdges_ = nullptr;  // the asset's own array
   std::vector<cloth::Index> incidentStart_;                  // particles + 1
   std::vector<cloth::Index> incidentEdges_;
-  std::vector<std::array<cloth::Index, 3>> triangles_;
   std::vector<cloth::Index> triangleStart_;  // particles + 1
   std::vector<cloth::Index> incidentTriangles_;
 };

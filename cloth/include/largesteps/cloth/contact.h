@@ -48,7 +48,6 @@ struct ContactSpring {
   Vector3 normal = Vector3::UnitY();
   double gap = 0.0;   // at the start of the step, m
   double rest = 0.0;  // the thickness to keep, m
-  double obstacleNormalVelocity = 0.0;  // n . (velocity of p), m/s; 0 for cloth-cloth
   int obstacle = -1;                    // body index for an obstacle spring, -1 for cloth-cloth
   // An obstacle spring on a body the cloth pushes back (dynamic, coupled): it takes the softer
   // cloth-cloth stiffness, since its force goes to the body explicitly, once a step.
@@ -59,12 +58,16 @@ struct ContactSpring {
   // N/m: the least stiffness of an obstacle-edge spring, from the load its particles carried in
   // the last accepted step (contact_stage.h); 0 for the others.
   double loadStiffness = 0.0;
-  // An obstacle spring's Coulomb friction: its coefficient, the obstacle's surface velocity at
-  // the contact point (m/s) and the normal load it bounds (N, the last accepted step's force on
-  // its particles); 0 for cloth-cloth springs and springs on a body the cloth pushes.
+  // The obstacle's surface velocity at the contact point (m/s; 0 for cloth-cloth), and an
+  // obstacle spring's Coulomb friction: its coefficient and the normal load it bounds (N, the
+  // last accepted step's force on its particles); 0 for cloth-cloth springs and springs on a
+  // body the cloth pushes.
   double friction = 0.0;
   Vector3 obstacleVelocity = Vector3::Zero();
   double frictionLoad = 0.0;
+
+  // n . (the obstacle's velocity at the contact point), m/s; 0 for cloth-cloth.
+  double obstacleNormalVelocity() const { return normal.dot(obstacleVelocity); }
 };
 
 // Settings of the contact response; every one is reachable from ClothSettings.
