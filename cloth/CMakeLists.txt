@@ -12,6 +12,7 @@ add_library(largesteps_cloth
   src/cloth_snapshot.cpp
   src/colour_order.cpp
   src/constraints.cpp
+  src/body_response.cpp
   src/contact_response.cpp
   src/contact_stage.cpp
   src/continuous_collision.cpp

@@ -985,3 +985,98 @@ TEST_CASE("timing: 64x64 sheet draped on a sphere", "[.][timing]") {
       contacts.size(), springs.size(), findMs, checkMs, entering.size(), crossing, countMs, inside);
   CHECK(contacts.size() > 2000);
 }
+
+TEST_CASE("a pushed body takes the cloth's impulses implicitly, with the cloth's response",
+          "[bullet][coupling]") {
+  // A light box (0.05 kg) and a response of the cloth several times its mass, at two points off
+  // its centre. The implicit update must be backward Euler on the body, (M + R) dV = J + M g h,
+  // in its six velocities (R assembled here on our own from the blocks given); the explicit
+  // one (the control) is M dV = J + M g h. Bullet then gets the impulse that makes its own
+  // velocities change by dV.
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+  using largesteps::cloth::Matrix3;
+  const auto cross = [](const Vector3& d) {
+    Matrix3 m;
+    m << 0.0, -d.z(), d.y(), d.z(), 0.0, -d.x(), -d.y(), d.x(), 0.0;
+    return m;
+  };
+  const double mass = 0.05;  // kg
+  const double h = 0.01;     // s
+  const Vector3 startLinear(0.2, -0.5, 0.1), startAngular(0.3, 0.1, -0.2);
+  for (const bool implicit : {true, false}) {
+    TestWorld world;
+    const btTransform placement = pose(Vector3(0.0, 0.0, 1.0), 0.3, Vector3(0.5, 1.0, -0.2));
+    btRigidBody* body = world.add(std::make_unique<btBoxShape>(btVector3(0.1f, 0.05f, 0.1f)),
+                                  placement, mass);
+    body->setLinearVelocity(toBullet(startLinear));
+    body->setAngularVelocity(toBullet(startAngular));
+    BulletObstacles obstacles(world.world);
+    const int index = obstacles.add(body, {0.01, true});
+    obstacles.setImplicitCoupling(implicit);
+    obstacles.beginFrame(0.0);
+
+    const Vector3 centre = fromBullet(placement.getOrigin());
+    const Vector3 point = centre + Vector3(0.08, -0.06, 0.05);
+    const Vector3 other = centre + Vector3(-0.07, -0.06, 0.02);
+    const Vector3 impulse(0.01, 0.2, -0.03);  // N s, at `point`
+    Matrix3 atPoint = 0.3 * Matrix3::Identity();
+    atPoint(1, 1) += 0.2;  // kg: 10 times the body's mass along the normal
+    const Matrix3 atOther = 0.25 * Matrix3::Identity();
+    Matrix3 between = Matrix3::Zero();
+    between(1, 1) = -0.05;
+    obstacles.addImpulse(index, point, impulse);
+    obstacles.addResponse(index, point, point, atPoint);
+    obstacles.addResponse(index, other, other, atOther);
+    obstacles.addResponse(index, point, other, between);
+    obstacles.addResponse(index, other, point, between.transpose());
+    obstacles.endStep(h);
+
+    // Expected: B(x) = [I, -[x - c]x] maps (v, w) to the velocity at x.
+    const auto mapAt = [&](const Vector3& x) {
+      Eigen::Matrix<double, 3, 6> map;
+      map << Matrix3::Identity(), -cross(x - centre);
+      return map;
+    };
+    const Matrix6 response = mapAt(point).transpose() * atPoint * mapAt(point) +
+                             mapAt(other).transpose() * atOther * mapAt(other) +
+                             mapAt(point).transpose() * between * mapAt(other) +
+                             mapAt(other).transpose() * between.transpose() * mapAt(point);
+    Matrix3 inverseInertia;
+    const btMatrix3x3& bulletInverse = body->getInvInertiaTensorWorld();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) inverseInertia(r, c) = double(bulletInverse[r][c]);
+    Matrix6 bodyMass = Matrix6::Zero();
+    bodyMass.block<3, 3>(0, 0) = mass * Matrix3::Identity();
+    bodyMass.block<3, 3>(3, 3) = inverseInertia.inverse();
+    const Vector3 weight = mass * h * fromBullet(body->getGravity());
+    Vector6 given;
+    given << impulse + weight, (point - centre).cross(impulse);
+    const Vector6 change = implicit ? Vector6((bodyMass + response).ldlt().solve(given))
+                                    : Vector6(bodyMass.ldlt().solve(given));
+
+    // Measured: the body's motion after the step, where the cloth's next step sees it.
+    const double later = 0.01;  // s past the step
+    const btTransform atStep = obstacles.transformAt(index, h);
+    const btTransform atLater = obstacles.transformAt(index, h + later);
+    const Vector3 linear = (fromBullet(atLater.getOrigin()) - fromBullet(atStep.getOrigin())) / later;
+    const btQuaternion turn = atLater.getRotation() * atStep.getRotation().inverse();
+    const Vector3 angular =
+        fromBullet(turn.getAxis()) * (double(turn.getAngle()) / later);
+    CAPTURE(implicit, linear, angular, change);
+    // The explicit scheme moves the body on at its predicted mean over the next step, the end
+    // velocity plus half the change; the implicit one at its end velocity.
+    const double predicted = implicit ? 1.0 : 1.5;
+    CHECK((linear - (startLinear + predicted * change.head<3>())).norm() < 1e-4);
+    CHECK((angular - (startAngular + change.tail<3>())).norm() < 1e-3);
+    // What Bullet gets moves its body's velocity by the same change.
+    CHECK((obstacles.gatheredImpulse(index) - (mass * change.head<3>() - weight)).norm() < 1e-9);
+    if (implicit) {
+      // The response holds the light body back: along the normal it changes by J / (m + r)
+      // about, not J / m.
+      CHECK(std::abs(change(1)) < 0.25 * std::abs(given(1)) / mass);
+    } else {
+      CHECK((obstacles.gatheredImpulse(index) - impulse).norm() < 1e-12);
+    }
+  }
+}

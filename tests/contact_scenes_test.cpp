@@ -397,8 +397,8 @@ TEST_CASE("a dynamic box lying in a hammock is held up by the cloth (two-way cou
     CHECK(watch.nonFinite == 0);
     return held;
   };
-  // Coupled, the box sinks into the hammock (at 1 m) and stays there, bouncing a little: the
-  // coupling is explicit at the cloth's step rate (README, "Contact").
+  // Coupled, the box sinks into the hammock (at 1 m) and stays there, bouncing a little (it does
+  // not settle: README, "Contact").
   const Held coupled = hold(true);
   CHECK(coupled.failedFrames == 0);
   CHECK(coupled.lowest > 0.8);
@@ -450,8 +450,8 @@ TEST_CASE("a budget every frame overruns trades nothing near a body the cloth pu
           "[contact][coupling][budget][scene]") {
   // Under a work clock of 1.2 ms an attempt against a 1 ms budget every frame is over. While the
   // cloth is within reach of the dynamic box it pushes, the budget neither caps solves nor
-  // widens or keeps steps, and puts nothing back (the coupling is explicit, and its accurate
-  // solves and small steps keep it stable): the box rests in the hammock as without a budget.
+  // widens or keeps steps, and puts nothing back (the coupling works once a step, and its
+  // accurate solves and small steps keep it stable): the box rests in the hammock as without a budget.
   // When the budget traded there too, the box went through the cloth to the ground (0.10 m).
   samples::SceneOptions options = contactOptions(24);
   options.cloth.budget.budgetMs = 1.0;

@@ -43,6 +43,12 @@ double effectiveMass(const ContactSpring& spring, const std::vector<double>& mas
   return inverse > 0.0 ? 1.0 / inverse : 0.0;
 }
 
+double springResponse(const ContactSpring& spring, const ContactSettings& settings,
+                      double stepSize, const std::vector<double>& masses) {
+  const auto [k, c] = coefficientsOf(spring, settings, stepSize, masses);
+  return stepSize * c + stepSize * stepSize * k;
+}
+
 void addContactSprings(const std::vector<ContactSpring>& springs, const ContactSettings& settings,
                        double stepSize, const std::vector<double>& masses, const Vector& velocities,
                        const Vector& correction, BlockSparseMatrix& matrix, Vector& rightHandSide) {
@@ -55,7 +61,7 @@ void addContactSprings(const std::vector<ContactSpring>& springs, const ContactS
                                 h * spring.obstacleNormalVelocity();
     const double scalar = -k * (spring.gap - spring.rest + displacement) - c * rate;
     const Matrix3 normalOuter = spring.normal * spring.normal.transpose();
-    const double matrixScale = h * c + h * h * k;
+    const double matrixScale = springResponse(spring, settings, h, masses);
     // Coulomb friction of an obstacle spring, as a tangential damper on the contact point's
     // slip: d |slip| <= mu N, and d at most the spring's own strong damping c, so that a slow
     // slip under load is held (it sticks, within the damper's creep) and a fast one slides at the

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "largesteps/cloth/body_response.h"
+
 namespace largesteps::cloth {
 
 namespace {
@@ -53,6 +55,7 @@ void ContactStage::resize(Index particleCount) {
   sliding_.assign(size, 0);
   frictionDirection_.setZero(3 * particleCount);
   springCount_.assign(size, 0);
+  contactOf_.assign(size, -1);
   correction_.setZero(3 * particleCount);
   clothCorrection_.setZero(3 * particleCount);
   impulse_.setZero(3 * particleCount);
@@ -243,6 +246,7 @@ StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettin
   terms_.contacts = &contacts_;
   terms_.friction = &friction_;
   terms_.constraintImpulse = &impulse_;
+  terms_.system = nullptr;  // the integrator's, once it has solved
   return StepInputs{inputs.asset,    inputs.forces,  inputs.masses,  inputs.externalForce,
                     stepConstraints_, correction_,   inputs.solver,  inputs.threads,
                     &terms_,         inputs.air,     inputs.strainBounds};
@@ -415,6 +419,7 @@ void ContactStage::accept(const StepInputs& inputs, const ContactSettings& setti
   }
   std::fill(edgeLoad_.begin(), edgeLoad_.end(), 0.0);
   if (obstacles_ != nullptr) {
+    springPoints_.assign(springs_.size(), Vector3::Zero());
     // springs_ begins with the attempt's edge springs, which carry their load stiffness.
     for (std::size_t s = 0; s < edgeSprings_.size(); ++s) {
       const ContactSpring& spring = springs_[s];
@@ -429,9 +434,17 @@ void ContactStage::accept(const StepInputs& inputs, const ContactSettings& setti
       Vector3 point = Vector3::Zero();
       for (int k = 0; k < spring.count; ++k)
         point += spring.weights[k] * particle(candidate.positions, spring.particles[k]);
+      springPoints_[s] = point;
       // The cloth side's weights sum to one, so the cloth got h force n; the obstacle the
       // opposite.
       obstacles_->addImpulse(spring.obstacle, point, -(h * force) * spring.normal);
+    }
+    if (pushesBodies_ && terms_.system != nullptr) {
+      // With the impulses, how they grow with the bodies' velocities, for a back end that
+      // moves the bodies implicitly (body_response.h).
+      addBodyResponse({*terms_.system, contacts_, sticking_, springs_, springPoints_, settings,
+                       inputs.masses, h},
+                      contactOf_, *obstacles_);
     }
   }
   if (obstacles_ != nullptr)

@@ -36,13 +36,14 @@ void ImplicitEuler::step(const StepInputs& inputs, const ClothState& current, do
       addAirTerms(inputs.asset, *inputs.air, current.positions, current.velocities, current.time,
                   coefficients, &matrix_, rightHandSide_);
     }
-    if (const ContactTerms* terms = inputs.contacts) {
+    if (ContactTerms* terms = inputs.contacts) {
       // Contact springs and friction, linearised the same way (contact_response.h).
       addContactSprings(*terms->springs, *terms->settings, h, inputs.masses, current.velocities,
                         inputs.positionCorrection, matrix_, rightHandSide_);
       addFriction(*terms->contacts, *terms->friction, h, current.velocities, matrix_,
                   rightHandSide_);
       matrix_.mergeExtraBlocks();
+      terms->system = &matrix_;
     }
   }
   {

@@ -24,6 +24,7 @@ struct SceneOptions {
   double friction = -1.0;       // < 0: the scene's friction coefficient
   bool coupled = true;          // hammock: whether the cloth pushes the dynamic box
   double boxMass = 1.0;         // hammock: the box's mass, kg
+  bool ball = false;            // hammock: a ball of 0.1 m radius and the box's mass instead
   double rodRadius = 0.005;     // drape-rod: the rod's radius, m
   double plateHalfWidth = 0.25;  // drape-plate: half the plate's width across x, m
   double dropHeight = -1.0;     // drape scenes: < 0: the scene's height to drop the sheet from, m

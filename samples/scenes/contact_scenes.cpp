@@ -297,6 +297,13 @@ engine::Scene buildHammock(const SceneOptions& options) {
   BodyDescription box = BodyDescription::dynamicBox(
       "box", halfExtents, options.boxMass,
       poseAt(Vector3(0.0, height + halfExtents.y() + 1.1 * kObstacleThickness, 0.0)));
+  if (options.ball) {
+    // Round, so no corner or edge of it meets the cloth: the coupling alone.
+    const double radius = 0.1;
+    box = BodyDescription::dynamicBody(
+        "box", engine::ShapeDescription::sphere(radius), options.boxMass,
+        poseAt(Vector3(0.0, height + radius + 1.1 * kObstacleThickness, 0.0)));
+  }
   box.coupled = options.coupled;
   addBody(scene, options, box);
   engine::ClothComponent& component = addCloth(

@@ -7,6 +7,7 @@ add_executable(largesteps
   bench_measures.cpp
   budget_command.cpp
   contact_bench.cpp
+  coupling_bench.cpp
   frame_rendering.cpp
   frame_time_chart.cpp
   kernel_bench.cpp

@@ -16,6 +16,7 @@
 #include "bench_measures.h"
 #include "commands.h"
 #include "contact_bench.h"
+#include "coupling_bench.h"
 #include "kernel_bench.h"
 #include "largesteps/cloth/parallel.h"
 #include "largesteps/engine/run_statistics.h"
@@ -67,6 +68,10 @@ struct BenchOptions {
   int contactFrames = 60;
   bool contactOnly = false;
   bool contact = true;
+  // The hammock's boxes (coupling_bench.h): frames, and whether to run only them.
+  int couplingFrames = 120;
+  int couplingResolution = 24;
+  bool couplingOnly = false;
   bool kernels = false;  // the element kernels alone (kernel_bench.h)
 };
 
@@ -153,6 +158,12 @@ BenchOptions parseBenchOptions(const std::vector<std::string>& list) {
       bench.contactFrames = arguments.wholeNumber(flag, 1, 9999);
     } else if (flag == "--contact-only") {
       bench.contactOnly = true;
+    } else if (flag == "--coupling-only") {
+      bench.couplingOnly = true;
+    } else if (flag == "--coupling-res") {
+      bench.couplingResolution = arguments.wholeNumber(flag, 3, 256);
+    } else if (flag == "--coupling-frames") {
+      bench.couplingFrames = arguments.wholeNumber(flag, 31, 9999);
     } else if (flag == "--no-contact") {
       bench.contact = false;
     } else if (flag == "--kernels") {
@@ -207,11 +218,20 @@ int benchCommand(const std::vector<std::string>& list) {
   std::vector<Solver> solvers = {paper, multigrid};
   if (threads > 1) solvers.push_back(parallel);
 
-  if (bench.contactOnly) {
+  samples::SceneOptions couplingScene = bench.scene;
+  couplingScene.resolution = bench.couplingResolution;
+  const std::vector<double> masses = {0.05, 0.2, 1.0, 10.0, 50.0};
+  if (bench.contactOnly || bench.couplingOnly) {
     nlohmann::json json;
-    json["contact_runs"] = nlohmann::json::array();
-    const bool good = runContactBench(bench.scene, bench.contactResolutions, bench.contactFrames,
-                                      json["contact_runs"]);
+    bool good = true;
+    if (bench.contactOnly) {
+      json["contact_runs"] = nlohmann::json::array();
+      good = runContactBench(bench.scene, bench.contactResolutions, bench.contactFrames,
+                             json["contact_runs"]);
+    }
+    json["coupling_runs"] = nlohmann::json::array();
+    good = runCouplingBench(couplingScene, masses, bench.couplingFrames, json["coupling_runs"]) &&
+           good;
     std::ofstream file(bench.jsonPath);
     file << json.dump(2) << "\n";
     if (!file) throw std::runtime_error("cannot write " + bench.jsonPath);
@@ -421,6 +441,10 @@ int benchCommand(const std::vector<std::string>& list) {
     json["contact_runs"] = nlohmann::json::array();
     anyFailed = !runContactBench(bench.scene, bench.contactResolutions, bench.contactFrames,
                                  json["contact_runs"]) ||
+                anyFailed;
+    json["coupling_runs"] = nlohmann::json::array();
+    anyFailed = !runCouplingBench(couplingScene, masses, bench.couplingFrames,
+                                  json["coupling_runs"]) ||
                 anyFailed;
   }
   std::ofstream file(bench.jsonPath);

@@ -36,6 +36,7 @@ const char* const kSceneFlagsHelp =
     "  --uncoupled           the hammock's box is not pushed by the cloth\n"
     "  --rod-radius R        the drape-rod scene's rod radius, m (default 0.005)\n"
     "  --box-mass M          the hammock's box mass, kg (default 1)\n"
+    "  --ball                the hammock holds a ball of 0.1 m radius instead of the box\n"
     "  --bar-speed V         the bar scene's speed through the sheet, m/s (default 3)\n"
     "  --bar-spin W          the bar scene's turning rate, rad/s (default 0)\n"
     "  --budget MS           CPU ms per frame each cloth keeps to (0: none; frame_budget.h)\n"
@@ -162,6 +163,8 @@ bool parseSceneFlag(const std::string& flag, ArgumentList& arguments,
     options.slopeDegrees = arguments.number(flag, 0.0, 89.0);
   } else if (flag == "--rod-radius") {
     options.rodRadius = arguments.number(flag, 1e-4, 0.2);
+  } else if (flag == "--ball") {
+    options.ball = true;
   } else if (flag == "--box-mass") {
     options.boxMass = arguments.number(flag, 1e-3, 1e4);
   } else if (flag == "--bar-speed") {

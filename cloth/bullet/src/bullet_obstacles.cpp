@@ -11,6 +11,16 @@
 #include "swept_features.h"
 
 namespace largesteps::bullet {
+namespace {
+
+// The matrix of d x: crossMatrix(d) v = d x v.
+cloth::Matrix3 crossMatrix(const cloth::Vector3& d) {
+  cloth::Matrix3 result;
+  result << 0.0, -d.z(), d.y(), d.z(), 0.0, -d.x(), -d.y(), d.x(), 0.0;
+  return result;
+}
+
+}  // namespace
 
 BulletObstacles::BulletObstacles(btCollisionWorld& world) : impl_(std::make_unique<Impl>(world)) {}
 
@@ -426,32 +436,88 @@ void BulletObstacles::addImpulse(int obstacle, const cloth::Vector3& point,
   target.stepAngularImpulse += (point - target.segmentPose.translation).cross(impulse);
 }
 
+void BulletObstacles::addResponse(int obstacle, const cloth::Vector3& point,
+                                  const cloth::Vector3& other, const cloth::Matrix3& block) {
+  impl_->checked(obstacle);
+  auto& target = impl_->obstacles[static_cast<std::size_t>(obstacle)];
+  if (!target.pushed())
+    return;
+  // A body moving at (u, w) moves a point x at u + w x (x - c) = [I, -[x - c]x] (u, w), so the
+  // response on (u, w) is B(point)^T block B(other).
+  const Vector3& centre = target.segmentPose.translation;
+  const cloth::Matrix3 atPoint = crossMatrix(point - centre);
+  const cloth::Matrix3 atOther = crossMatrix(other - centre);
+  auto& response = target.stepResponse;
+  response.block<3, 3>(0, 0) += block;
+  response.block<3, 3>(0, 3) -= block * atOther;
+  response.block<3, 3>(3, 0) += atPoint * block;
+  response.block<3, 3>(3, 3) -= atPoint * block * atOther;
+}
+
+void BulletObstacles::setImplicitCoupling(bool implicit) {
+  impl_->implicitCoupling = implicit;
+}
+
 void BulletObstacles::endStep(double time) {
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
   for (auto& obstacle : impl_->obstacles) {
     btRigidBody* body = obstacle.body;
-    if (body == nullptr || !(body->getInvMass() > 0.0f))
+    if (body == nullptr || !(body->getInvMass() > 0.0f)) {
+      obstacle.stepResponse.setZero();
       continue;
+    }
+    const double elapsed = time - obstacle.segmentTime;
+    // The body's velocities at the step's start, those the step held the cloth to, and the
+    // impulse of gravity and the cloth over it (about the centre at the step's start).
+    Vector6 start, assumed, impulse;
+    start << obstacle.segmentVelocity, obstacle.angularVelocity;
+    assumed << obstacle.linearVelocity, obstacle.angularVelocity;
+    const double inverseMass = body->getInvMass();
+    impulse.head<3>() = (elapsed / inverseMass) * detail::fromBullet(body->getGravity());
+    impulse.tail<3>().setZero();
+    if (obstacle.properties.coupled) {
+      impulse.head<3>() += obstacle.stepLinearImpulse;
+      impulse.tail<3>() = obstacle.stepAngularImpulse;
+    }
+    // Backward Euler on the body with the cloth's impulse linearised about the velocities the
+    // step assumed, J(V) = J - R (V - assumed) (body_response.h): M (V - start) = J(V), so
+    //   (I + M^-1 R) change = M^-1 (J + R (assumed - start)),   change = V - start.
+    // Without a response (R = 0) this is the explicit update, change = M^-1 J. With it, a body
+    // much lighter than the cloth's response moves as the cloth does instead of overshooting.
+    Matrix6 inverseBodyMass = Matrix6::Zero();
+    inverseBodyMass.block<3, 3>(0, 0) = inverseMass * cloth::Matrix3::Identity();
+    if (obstacle.properties.coupled) {
+      inverseBodyMass.block<3, 3>(3, 3) = detail::fromBullet(body->getInvInertiaTensorWorld());
+    }
+    const Matrix6 response = impl_->implicitCoupling ? obstacle.stepResponse : Matrix6::Zero();
+    const Vector6 change =
+        (Matrix6::Identity() + inverseBodyMass * response)
+            .partialPivLu()
+            .solve(inverseBodyMass * (impulse + response * (assumed - start)));
+    // What the linearised cloth gave beyond the step's impulses goes to Bullet with them, so
+    // that the body leaves the frame at the velocity it had at the frame's last step.
+    const Vector6 extra = response * (assumed - start - change);
+    const Vector3& segmentCentre = obstacle.segmentPose.translation;
+    obstacle.linearImpulse += extra.head<3>();
+    obstacle.angularImpulse += extra.tail<3>() +
+                               (segmentCentre - obstacle.framePose.translation).cross(extra.head<3>());
     // The body moves on from where it is now.
     obstacle.segmentPose = impl_->poseAt(obstacle, time);
-    const double elapsed = time - obstacle.segmentTime;
     obstacle.segmentTime = time;
-    // The velocity at the end of the step, and the change over it.
-    Vector3 change = elapsed * detail::fromBullet(body->getGravity());
-    if (obstacle.properties.coupled)
-      change += double(body->getInvMass()) * obstacle.stepLinearImpulse;
-    obstacle.segmentVelocity += change;
-    // The cloth holds its contacts to the body's velocity over a whole step, while the body
-    // accelerates through it: the next step uses the predicted mean, the end velocity plus half
-    // this step's change (a predictor that keeps the staggered coupling from pumping energy
-    // into a box bouncing on stiff cloth).
-    obstacle.linearVelocity = obstacle.segmentVelocity + 0.5 * change;
-    if (obstacle.properties.coupled) {
-      const btMatrix3x3& inverseInertia = body->getInvInertiaTensorWorld();
-      obstacle.angularVelocity +=
-          detail::fromBullet(inverseInertia * detail::toBullet(obstacle.stepAngularImpulse));
-    }
+    obstacle.segmentVelocity += change.head<3>();
+    // The next step holds the cloth to the body's velocity now. The explicit update instead
+    // uses the predicted mean over the next step, the end velocity plus half this step's
+    // change, which kept that staggered coupling from pumping energy into a box bouncing on
+    // stiff cloth; with the implicit update the same predictor pumps it (the hammock's bodies
+    // were thrown out more often with it, and a 0.05 kg box rose to 9 m).
+    obstacle.linearVelocity = obstacle.segmentVelocity;
+    if (!impl_->implicitCoupling)
+      obstacle.linearVelocity += 0.5 * change.head<3>();
+    obstacle.angularVelocity += change.tail<3>();
     obstacle.stepLinearImpulse = Vector3::Zero();
     obstacle.stepAngularImpulse = Vector3::Zero();
+    obstacle.stepResponse.setZero();
   }
 }
 

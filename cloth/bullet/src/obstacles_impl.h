@@ -69,6 +69,9 @@ struct BulletObstacles::Impl {
     Vector3 segmentVelocity = Vector3::Zero();
     Vector3 stepLinearImpulse = Vector3::Zero();   // N s, since the last endStep
     Vector3 stepAngularImpulse = Vector3::Zero();  // N m s, about the segment's centre
+    // The cloth's response to the body over the step (collider.h, addResponse), on the body's
+    // velocities (linear, then angular about the segment's centre): N s per m/s, N m s per rad/s.
+    Eigen::Matrix<double, 6, 6> stepResponse = Eigen::Matrix<double, 6, 6>::Zero();
     bool moving = false;
     Vector3 linearImpulse = Vector3::Zero();   // N s
     Vector3 angularImpulse = Vector3::Zero();  // N m s, about the frame-start centre
@@ -96,6 +99,7 @@ struct BulletObstacles::Impl {
   std::unordered_map<const btCollisionObject*, int> indexOf;
   double frameTime = 0.0;
   double largestThickness = 0.0;
+  bool implicitCoupling = true;  // setImplicitCoupling
 
   std::vector<std::unique_ptr<detail::ParticleTree>> trees;
   unsigned long long useCounter = 0;

@@ -434,14 +434,19 @@ btVector3 toBullet(const Vector3& v) {
                    static_cast<btScalar>(v.z()));
 }
 
-Pose fromBullet(const btTransform& transform) {
-  Pose pose;
-  const btMatrix3x3& basis = transform.getBasis();
+Matrix3 fromBullet(const btMatrix3x3& matrix) {
+  Matrix3 result;
   for (int row = 0; row < 3; ++row) {
     for (int column = 0; column < 3; ++column) {
-      pose.rotation(row, column) = static_cast<double>(basis[row][column]);
+      result(row, column) = static_cast<double>(matrix[row][column]);
     }
   }
+  return result;
+}
+
+Pose fromBullet(const btTransform& transform) {
+  Pose pose;
+  pose.rotation = fromBullet(transform.getBasis());
   pose.translation = fromBullet(transform.getOrigin());
   return pose;
 }

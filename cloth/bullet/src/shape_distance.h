@@ -50,6 +50,7 @@ struct Pose {
 
 Vector3 fromBullet(const btVector3& v);
 btVector3 toBullet(const Vector3& v);
+Matrix3 fromBullet(const btMatrix3x3& matrix);
 Pose fromBullet(const btTransform& transform);
 btTransform toBullet(const Pose& pose);
 

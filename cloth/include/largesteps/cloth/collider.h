@@ -47,6 +47,15 @@ class ObstacleCollider {
   // them to the dynamic bodies that are coupled.
   virtual void addImpulse(int obstacle, const Vector3& point, const Vector3& impulse) = 0;
 
+  // How the cloth's impulse on a body would have changed had the body moved otherwise over the
+  // step (body_response.h): had its velocity field differed by w(x), the impulse at `point`
+  // would have been smaller by block w(other) (N s per m/s). Gathered with the impulses of the
+  // step, for a back end that updates its bodies implicitly; ignored by default.
+  virtual void addResponse(int obstacle, const Vector3& point, const Vector3& other,
+                           const Matrix3& block) {
+    (void)obstacle, (void)point, (void)other, (void)block;
+  }
+
   // An accepted step ended at `time`: the impulses added since the last call act on the bodies
   // now, for the rest of the frame (a back end with dynamic bodies changes their velocities, so
   // the cloth's next steps see the body respond; none by default).

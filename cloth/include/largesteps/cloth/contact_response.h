@@ -36,10 +36,19 @@ struct ContactTerms {
   // Written after the solve when not null: A dv - b (3n), the impulse (N s) the constraints
   // applied to each particle over the step (zero, up to the solve's tolerance, where free).
   Vector* constraintImpulse = nullptr;
+  // Written by an integrator with a linear system: its A of the last solve (null otherwise),
+  // valid until its next step; the contact stage reads the cloth's response to the bodies it
+  // pushes from it (body_response.h).
+  const BlockSparseMatrix* system = nullptr;
 };
 
 // Effective mass of a spring's particles along its normal, kg.
 double effectiveMass(const ContactSpring& spring, const std::vector<double>& masses);
+
+// A spring's h c + h^2 k (kg, N s per m/s): how much its impulse over a step of `stepSize`
+// grows per m/s that its two sides approach along its normal (the spring's share of A).
+double springResponse(const ContactSpring& spring, const ContactSettings& settings,
+                      double stepSize, const std::vector<double>& masses);
 
 // Adds every spring's implicit terms for a step h from velocities v0 with position correction
 // y: A += (h c + h^2 k) g g^T and b += h s g with

@@ -152,6 +152,9 @@ class ContactStage {
   ContactTerms terms_;
   bool pushesBodies_ = false;
   bool nearPushedBody_ = false;
+  // accept's scratch: where each obstacle spring pushed (m), and each particle's contact (-1).
+  std::vector<Vector3> springPoints_;
+  std::vector<int> contactOf_;
 };
 
 }  // namespace largesteps::cloth

@@ -110,11 +110,19 @@ class BulletObstacles final : public cloth::ObstacleCollider {
   int countPenetrations(const cloth::Vector& positions, double time) override;
   void addImpulse(int obstacle, const cloth::Vector3& point,
                   const cloth::Vector3& impulse) override;
+  void addResponse(int obstacle, const cloth::Vector3& point, const cloth::Vector3& other,
+                   const cloth::Matrix3& block) override;
   // Two-way coupling within the frame: a coupled dynamic body's velocities take the impulses of
-  // the step (J / m and I^-1 (r x J)) and gravity over it, and the body moves on from where it
-  // is along them. Coupling at the cloth's step rate rather than once a frame keeps a heavy box
-  // on stiff cloth from bouncing; Bullet still steps the body over the whole frame with the sum.
+  // the step and gravity over it, implicitly with the cloth's response (body_response.h), and
+  // the body moves on from where it is along them. Coupling at the cloth's step rate rather
+  // than once a frame keeps a heavy box on stiff cloth from bouncing, and the implicit update
+  // keeps a light one from being thrown out; Bullet still steps the body over the whole frame,
+  // with the sum of the impulses and what the implicit update added to them.
   void endStep(double time) override;
+  // false: the bodies take the step's impulses explicitly (change = M^-1 J) and the cloth's
+  // next step sees them at a predicted mean velocity, the scheme before the implicit update;
+  // for comparisons (largesteps bench's coupling rows, the tests' controls). true by default.
+  void setImplicitCoupling(bool implicit);
 
  private:
   struct Impl;
