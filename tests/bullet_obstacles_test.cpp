@@ -1080,3 +1080,53 @@ TEST_CASE("a pushed body takes the cloth's impulses implicitly, with the cloth's
     }
   }
 }
+
+TEST_CASE("a corner of a box the cloth pushes holds the triangle lying over it; a still box's "
+          "does not",
+          "[bullet][coupling]") {
+  // A triangle 1 cm over a box's corner, across the diagonal, its three particles 20 cm out and
+  // so far clear of the box: only a spring from the corner can hold it (README, "Contact": a
+  // pushed box's corner crept through such triangles in the hammock). On a still box the
+  // tablecloth's rule stands: no spring.
+  const auto asset = triangleAsset();
+  const double thickness = 0.02;  // m
+  const Vector3 corner(0.5, 0.5, 0.5);
+  const Vector3 normal = Vector3(1.0, 1.0, 1.0).normalized();
+  const Vector3 across = Vector3(1.0, -1.0, 0.0).normalized();
+  const Vector3 along = normal.cross(across);
+  const Vector3 centre = corner + 0.01 * normal;
+  const double out = 0.2;  // m, from the centre to each particle
+  const Vector positions =
+      triangle(centre + out * across, centre + out * (-0.5 * across + 0.866025 * along),
+               centre + out * (-0.5 * across - 0.866025 * along));
+  for (const bool pushed : {true, false}) {
+    INFO((pushed ? "dynamic, coupled" : "static"));
+    TestWorld world;
+    btRigidBody* body = world.add(std::make_unique<btBoxShape>(btVector3(0.5f, 0.5f, 0.5f)),
+                                  btTransform::getIdentity(), pushed ? 1.0 : 0.0);
+    BulletObstacles obstacles(world.world);
+    const int index = obstacles.add(body, {thickness, true});
+    obstacles.beginFrame(0.0);
+    std::vector<ObstacleContact> contacts;
+    std::vector<ContactSpring> springs;
+    obstacles.findContacts(*asset, positions, 0.0, 1.25, contacts, springs);
+    CHECK(contacts.empty());
+    const auto faceSprings = std::count_if(springs.begin(), springs.end(),
+                                           [](const ContactSpring& s) { return s.count == 3; });
+    if (!pushed) {
+      CHECK(faceSprings == 0);
+      continue;
+    }
+    REQUIRE(faceSprings == 1);
+    const ContactSpring& spring = *std::find_if(
+        springs.begin(), springs.end(), [](const ContactSpring& s) { return s.count == 3; });
+    CHECK(spring.pushesObstacle);
+    CHECK(spring.obstacle == index);
+    CHECK(spring.rest == thickness);
+    CHECK(spring.gap == Approx(0.01).margin(1e-5));
+    CHECK((spring.normal - normal).norm() < 1e-5);
+    for (int k = 0; k < 3; ++k) {
+      CHECK(spring.weights[static_cast<std::size_t>(k)] == Approx(1.0 / 3.0).margin(1e-5));
+    }
+  }
+}

@@ -359,11 +359,14 @@ void BulletObstacles::Impl::faceSprings(const Placed& placed, detail::ParticleTr
   const double thickness = obstacle.properties.thickness;
   const double dip = springMinimumDip * thickness;  // m
   for (const detail::FacePoint& point : facePoints) {
-    // Round points only (a small sphere, a rod's end). Box corners hold no triangle: springs
-    // from them tore the tablecloth at the table's corners (a push on the one free particle of
-    // a triangle lying over the corner, 130% strain at any step size) and, held only where all
-    // three particles were free, still tripled its steps (README, "Contact").
-    if (!(point.radius > 0.0))
+    // Round points (a small sphere, a rod's end), and the corners of a body the cloth pushes.
+    // A still box's corners hold no triangle: springs from them tore the tablecloth at the
+    // table's corners (a push on the one free particle of a triangle lying over the corner,
+    // 130% strain at any step size) and, held only where all three particles were free, still
+    // tripled its steps (README, "Contact"). A pushed box's corners do: in the hammock a box's
+    // bottom corner crept through a triangle whose particles were all clear of the box, and
+    // every step of it was halved (the 10 kg box took 95 steps a frame, 48 with these springs).
+    if (!(point.radius > 0.0) && !obstacle.pushed())
       continue;
     trianglesNear(tree, point.point, point.radius + thickness + longestEdge);
     for (const Index t : nearTriangles) {

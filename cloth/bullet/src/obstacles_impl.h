@@ -163,8 +163,8 @@ struct BulletObstacles::Impl {
   // The triangles with a corner among the particles within `reach` (m) of the point, each once,
   // ascending.
   void trianglesNear(detail::ParticleTree& tree, const Vector3& point, double reach);
-  // Springs holding the triangles a round face point (a small sphere, a rod's end) of the
-  // placed obstacle lies under within its thickness, where the triangle's particles are
+  // Springs holding the triangles a round face point (a small sphere, a rod's end) or a pushed
+  // box's corner lies under within its thickness, where the triangle's particles are
   // farther (they do not hold it themselves).
   void faceSprings(const Placed& placed, detail::ParticleTree& tree, const Vector& positions,
                    double longestEdge, double range, std::vector<cloth::ContactSpring>& springs);
