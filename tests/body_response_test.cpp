@@ -1,6 +1,7 @@
 // The cloth's response to the bodies it pushes (body_response.h): what addBodyResponse gives a
 // back end is the quadratic form of the step's matrix over the contacts' held directions, body
-// by body, plus each obstacle spring's h c + h^2 k along its normal.
+// by body, plus each sliding contact's friction damper and each obstacle spring's h c + h^2 k
+// along its normal.
 
 #include <catch2/catch.hpp>
 
@@ -107,7 +108,11 @@ TEST_CASE("the response a pushed body gets is the step's matrix over its own con
 
   RecordingObstacles obstacles;
   std::vector<int> contactOf(4, -1);
-  addBodyResponse({matrix, contacts, sticking, springs, springPoints, settings, masses, h},
+  std::vector<FrictionTerm> friction(4);
+  friction[1].damping << 0.4, 0.0, 0.1, 0.0, 0.0, 0.0, 0.1, 0.0, 0.3;  // N s/m, sliding
+  friction[3].damping = Matrix3::Identity();  // on a body it does not push: nothing
+  addBodyResponse({matrix, contacts, sticking, friction, springs, springPoints, settings, masses,
+                   h},
                   contactOf, obstacles);
   CHECK(contactOf == std::vector<int>(4, -1));  // the scratch is given back clean
   REQUIRE(obstacles.calls.count(0) == 1);
@@ -128,8 +133,11 @@ TEST_CASE("the response a pushed body gets is the step's matrix over its own con
     const double along = spring.normal.dot(field(springPoints[0]));
     const double springPart =
         springResponse(spring, settings, h, masses) * along * along;
+    // Particle 1 slides: its friction damper h D on the body's velocity there.
+    const Vector3 w1 = field(contacts[1].point);
+    const double frictionPart = h * w1.dot(friction[1].damping * w1);
     CHECK(obstacles.form(0, linear, angular, centre) ==
-          Approx(cloth + springPart).epsilon(1e-12));
+          Approx(cloth + springPart + frictionPart).epsilon(1e-12));
     // Body 1: particle 2 along its normal alone.
     const Vector3 n2 = contacts[2].normal;
     const Vector3 v2 = n2 * n2.dot(field(contacts[2].point));

@@ -36,8 +36,15 @@ void addBodyResponse(const BodyResponseInputs& inputs, std::vector<int>& contact
       obstacles.addResponse(contact.obstacle, contact.point, contacts[otherContact].point, block);
     }
   }
-  for (const ObstacleContact& contact : contacts)
-    contactOf[contact.particle] = -1;
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    contactOf[contacts[k].particle] = -1;
+    // A sliding contact's friction is a damper on its slip (contact_response.h, addFriction):
+    // the body sliding faster under the cloth pulls the cloth along harder, and is held back.
+    if (contacts[k].pushesObstacle && inputs.sticking[k] == 0) {
+      obstacles.addResponse(contacts[k].obstacle, contacts[k].point, contacts[k].point,
+                            inputs.stepSize * inputs.friction[k].damping);
+    }
+  }
   for (std::size_t s = 0; s < inputs.springs.size(); ++s) {
     const ContactSpring& spring = inputs.springs[s];
     if (!spring.pushesObstacle || spring.obstacle < 0)

@@ -442,8 +442,8 @@ void ContactStage::accept(const StepInputs& inputs, const ContactSettings& setti
     if (pushesBodies_ && terms_.system != nullptr) {
       // With the impulses, how they grow with the bodies' velocities, for a back end that
       // moves the bodies implicitly (body_response.h).
-      addBodyResponse({*terms_.system, contacts_, sticking_, springs_, springPoints_, settings,
-                       inputs.masses, h},
+      addBodyResponse({*terms_.system, contacts_, sticking_, friction_, springs_, springPoints_,
+                       settings, inputs.masses, h},
                       contactOf_, *obstacles_);
     }
   }

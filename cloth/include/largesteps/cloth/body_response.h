@@ -11,8 +11,9 @@
 //
 // The response gathered is the block of the step's matrix A (the paper's equation 15) over the
 // contacts' constrained directions: P_p A_pq P_q for contact particles p and q on the same body,
-// P = n n^T for a sliding contact and the identity for a sticking one; and, for each obstacle
-// spring on the body, its h c + h^2 k n n^T at its point. That is the response with the cloth
+// P = n n^T for a sliding contact and the identity for a sticking one; a sliding contact's
+// friction damper, h D across the normal at its point; and, for each obstacle spring on the
+// body, its h c + h^2 k n n^T at its point. That is the response with the cloth
 // around the contacts held still. The true response lets that cloth move too (a Schur
 // complement of A, which needs solves), so it is smaller: the body then sees the cloth a little
 // heavier and stiffer than it is, which damps the coupling rather than pumping it.
@@ -30,6 +31,7 @@ struct BodyResponseInputs {
   const BlockSparseMatrix& system;  // the accepted step's A
   const std::vector<ObstacleContact>& contacts;
   const std::vector<char>& sticking;  // per contact: held in all three directions
+  const std::vector<FrictionTerm>& friction;  // per contact: a sliding one's damper
   // The obstacle springs of the step, with their points (m) on the cloth at the step's end.
   const std::vector<ContactSpring>& springs;
   const std::vector<Vector3>& springPoints;
