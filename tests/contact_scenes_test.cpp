@@ -395,6 +395,11 @@ TEST_CASE("a dynamic box lying in a hammock is held up by the cloth (two-way cou
     });
     held.failedFrames = watch.failedFrames;
     CHECK(watch.nonFinite == 0);
+    if (coupled) {
+      // Reported, not checked (not yet so: README, "Contact").
+      WARN("hammock 24x24, 1 kg: " << watch.trianglesThrough << " triangles through the box, "
+                                   << watch.particlesInside << " particles inside");
+    }
     return held;
   };
   // Coupled, the box sinks into the hammock (at 1 m) and stays there, bouncing a little (it does
@@ -407,6 +412,53 @@ TEST_CASE("a dynamic box lying in a hammock is held up by the cloth (two-way cou
   // written) on the way.
   const Held uncoupled = hold(false);
   CHECK(uncoupled.lowest < 0.2);
+}
+
+TEST_CASE("the hammock holds light boxes, which the explicit coupling threw out",
+          "[contact][coupling][scene]") {
+  // 0.05 and 0.2 kg on the same cloth as the 1 kg box, at the sample's 24x24 and at 16x16. The
+  // body's update is implicit with the cloth's response (body_response.h); explicitly, as before,
+  // the 0.05 kg box was thrown out at every size from 16 to 28.
+  struct Outcome {
+    double lowest = 1e9, highest = -1e9;  // m, the box's height over the last second
+    Watch watch;
+  };
+  const auto run = [](int resolution, double mass, bool implicit) {
+    samples::SceneOptions options = contactOptions(resolution);
+    options.boxMass = mass;
+    engine::Scene scene = samples::buildHammock(options);
+    scene.world->obstacles().setImplicitCoupling(implicit);
+    const int box = scene.world->findBody("box");
+    Outcome outcome;
+    outcome.watch = runWatching(scene, 120, false, [&](int frame) {
+      if (frame < 90) return;
+      const double height = scene.world->poseOf(box).position.y();
+      outcome.lowest = std::min(outcome.lowest, height);
+      outcome.highest = std::max(outcome.highest, height);
+    });
+    return outcome;
+  };
+  for (const int resolution : {16, 24}) {
+    for (const double mass : {0.05, 0.2}) {
+      const Outcome held = run(resolution, mass, true);
+      CAPTURE(resolution, mass, held.lowest, held.highest, held.watch.deepest);
+      CHECK(held.watch.failedFrames == 0);
+      CHECK(held.watch.nonFinite == 0);
+      // In the hammock (hanging at 1 m, sagging under the box), not on the ground or above it.
+      CHECK(held.lowest > 0.8);
+      CHECK(held.highest < 1.1);
+      // Not checked, since not yet so: the box's corners and edges pass a few millimetres
+      // through triangles lying over them (README, "Contact"), and at 24x24 the 0.05 kg box's
+      // corners a few particles. Reported, to see it change.
+      WARN("hammock " << resolution << "x" << resolution << ", " << mass << " kg: "
+                      << held.watch.trianglesThrough << " triangles through the box, "
+                      << held.watch.particlesInside << " particles inside, deepest "
+                      << held.watch.deepest << " m");
+    }
+  }
+  const Outcome thrown = run(24, 0.05, false);
+  CAPTURE(thrown.lowest, thrown.highest);
+  CHECK((thrown.lowest < 0.8 || thrown.highest > 1.1));
 }
 
 TEST_CASE("under a budget every frame overruns, every contact scene stays sound",
