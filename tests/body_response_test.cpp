@@ -144,9 +144,10 @@ TEST_CASE("the response a pushed body gets is the step's matrix over its own con
     CHECK(obstacles.form(1, linear, angular, centre) ==
           Approx(v2.dot(matrix.blockAt(2, 2) * v2)).epsilon(1e-12));
   }
-  // The spring's part is the h c + h^2 k of contact_response.h: strong damping 10 m / h and
-  // stiffness 1 m / h^2 on its effective mass (0.5^2 / 0.02 + 0.5^2 / 0.01 = 1 / 0.0133... kg).
+  // The spring's part is the h c + h^2 k of contact_response.h: strong damping 10 m / h and an
+  // obstacle spring's stiffness 10 m / h^2 (no load yet) on its effective mass (1 / (0.5^2 /
+  // 0.02 + 0.5^2 / 0.01) kg).
   const double effective = 1.0 / (0.25 / 0.02 + 0.25 / 0.01);
   CHECK(springResponse(spring, settings, h, masses) ==
-        Approx((settings.springDamping + settings.springStiffness) * effective));
+        Approx((settings.springDamping + settings.edgeSpringStiffness) * effective));
 }

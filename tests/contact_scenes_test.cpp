@@ -396,9 +396,11 @@ TEST_CASE("a dynamic box lying in a hammock is held up by the cloth (two-way cou
     held.failedFrames = watch.failedFrames;
     CHECK(watch.nonFinite == 0);
     if (coupled) {
-      // Reported, not checked (not yet so: README, "Contact").
-      WARN("hammock 24x24, 1 kg: " << watch.trianglesThrough << " triangles through the box, "
-                                   << watch.particlesInside << " particles inside");
+      // Nothing of the cloth inside the box or through it (the tests' own geometry; 32
+      // triangles went through its corners with the explicit coupling's soft springs).
+      CHECK(watch.particlesInside == 0);
+      CHECK(watch.trianglesThrough == 0);
+      CHECK(watch.pathsThrough == 0);
     }
     return held;
   };
@@ -447,13 +449,12 @@ TEST_CASE("the hammock holds light boxes, which the explicit coupling threw out"
       // In the hammock (hanging at 1 m, sagging under the box), not on the ground or above it.
       CHECK(held.lowest > 0.8);
       CHECK(held.highest < 1.1);
-      // Not checked, since not yet so: the box's corners and edges pass a few millimetres
-      // through triangles lying over them (README, "Contact"), and at 24x24 the 0.05 kg box's
-      // corners a few particles. Reported, to see it change.
-      WARN("hammock " << resolution << "x" << resolution << ", " << mass << " kg: "
-                      << held.watch.trianglesThrough << " triangles through the box, "
-                      << held.watch.particlesInside << " particles inside, deepest "
-                      << held.watch.deepest << " m");
+      // Nothing of the cloth enters the box or passes through it (the tests' own geometry):
+      // with the soft springs of the explicit coupling on its edges and corners, its corners
+      // went up to 4 mm through 3 to 60 triangles lying over them.
+      CHECK(held.watch.particlesInside == 0);
+      CHECK(held.watch.trianglesThrough == 0);
+      CHECK(held.watch.pathsThrough == 0);
     }
   }
   const Outcome thrown = run(24, 0.05, false);

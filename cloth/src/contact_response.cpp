@@ -18,9 +18,8 @@ struct SpringCoefficients {
 SpringCoefficients coefficientsOf(const ContactSpring& spring, const ContactSettings& settings,
                                   double stepSize, const std::vector<double>& masses) {
   const double mass = effectiveMass(spring, masses);
-  const double scale = spring.obstacle >= 0 && !spring.pushesObstacle
-                           ? settings.edgeSpringStiffness
-                           : settings.springStiffness;
+  const double scale =
+      spring.obstacle >= 0 ? settings.edgeSpringStiffness : settings.springStiffness;
   const double stiffness =
       spring.stiff ? std::max(scale * mass / (stepSize * stepSize), spring.loadStiffness) : 0.0;
   return {stiffness, settings.springDamping * mass / stepSize};

@@ -183,9 +183,11 @@ StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettin
   springs_ = edgeSprings_;
   for (ContactSpring& spring : springs_) {
     // Stiff enough to hold the load of the last step with the edge half the thickness out, at
-    // any step size: the m/h^2 stiffness alone holds it only on small steps.
-    if (spring.pushesObstacle)
-      continue;
+    // any step size: the m/h^2 stiffness alone holds it only on small steps. On a body the cloth
+    // pushes too, since the body's update is implicit in the springs' response (body_response.h):
+    // with the soft springs of the explicit coupling the hammock's boxes sank into triangles
+    // lying over their corners, and every such step was halved (the 10 kg box at 24 to 46
+    // steps a frame, 3 to 5 with these).
     double load = 0.0;
     for (int k = 0; k < spring.count; ++k)
       load = std::max(load, edgeLoad_[spring.particles[k]]);
@@ -425,11 +427,9 @@ void ContactStage::accept(const StepInputs& inputs, const ContactSettings& setti
       const ContactSpring& spring = springs_[s];
       const double force = springForceAtEnd(spring, settings, h, inputs.masses, start.positions,
                                             candidate.positions, candidate.velocities);
-      if (!spring.pushesObstacle) {
-        for (int k = 0; k < spring.count; ++k) {
-          double& load = edgeLoad_[spring.particles[k]];
-          load = std::max(load, force);
-        }
+      for (int k = 0; k < spring.count; ++k) {
+        double& load = edgeLoad_[spring.particles[k]];
+        load = std::max(load, force);
       }
       Vector3 point = Vector3::Zero();
       for (int k = 0; k < spring.count; ++k)

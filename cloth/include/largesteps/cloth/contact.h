@@ -49,8 +49,8 @@ struct ContactSpring {
   double gap = 0.0;   // at the start of the step, m
   double rest = 0.0;  // the thickness to keep, m
   int obstacle = -1;                    // body index for an obstacle spring, -1 for cloth-cloth
-  // An obstacle spring on a body the cloth pushes back (dynamic, coupled): it takes the softer
-  // cloth-cloth stiffness, since its force goes to the body explicitly, once a step.
+  // An obstacle spring on a body the cloth pushes back (dynamic, coupled): its force goes to the
+  // body, and its response with it (body_response.h).
   bool pushesObstacle = false;
   // false: damping only (a pair the continuous test caught crossing in a rejected attempt,
   // still farther apart than `rest`: only its approach is stopped).
@@ -87,9 +87,10 @@ struct ContactSettings {
   double springStiffness = 1.0;
   // The same for the springs of obstacle edges, which carry the cloth hanging over a sharp
   // rim without a y (contact_stage.h): stiffness 10 lets one give way by g h^2 / 10 under its
-  // share of weight (1 mm at 30 fps), within an obstacle's thickness. Not for bodies the cloth
-  // pushes: a stiff spring's reaction, handed to a 1 kg box once a step, threw it out of the
-  // hammock scene.
+  // share of weight (1 mm at 30 fps), within an obstacle's thickness. For bodies the cloth
+  // pushes as well: handed to a 1 kg box explicitly once a step, a stiff spring's reaction threw
+  // it out of the hammock scene; the body's implicit update takes the spring's response with it
+  // (body_response.h).
   // That share is not what a rim carries: the cloth hanging over it pulls it in with its
   // tension, and at a box's corner (the drape's table) the load of two hanging sides meets on
   // one edge: 0.35 N there, 140 times the edge's weight at 48x48, more the finer the mesh (a
