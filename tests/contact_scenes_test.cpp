@@ -416,9 +416,9 @@ TEST_CASE("a dynamic box lying in a hammock is held up by the cloth (two-way cou
   CHECK(uncoupled.lowest < 0.2);
 }
 
-TEST_CASE("the hammock holds light boxes, which the explicit coupling threw out",
+TEST_CASE("the hammock holds boxes of 0.05 to 10 kg; the explicit coupling threw the light out",
           "[contact][coupling][scene]") {
-  // 0.05 and 0.2 kg on the same cloth as the 1 kg box, at the sample's 24x24 and at 16x16. The
+  // 0.05, 0.2 and 10 kg on the same cloth as the 1 kg box, at the sample's 24x24 and at 16x16. The
   // body's update is implicit with the cloth's response (body_response.h); explicitly, as before,
   // the 0.05 kg box was thrown out at every size from 16 to 28.
   struct Outcome {
@@ -441,20 +441,22 @@ TEST_CASE("the hammock holds light boxes, which the explicit coupling threw out"
     return outcome;
   };
   for (const int resolution : {16, 24}) {
-    for (const double mass : {0.05, 0.2}) {
+    for (const double mass : {0.05, 0.2, 10.0}) {
       const Outcome held = run(resolution, mass, true);
       CAPTURE(resolution, mass, held.lowest, held.highest, held.watch.deepest);
       CHECK(held.watch.failedFrames == 0);
       CHECK(held.watch.nonFinite == 0);
       // In the hammock (hanging at 1 m, sagging under the box), not on the ground or above it.
-      CHECK(held.lowest > 0.8);
+      CHECK(held.lowest > (mass > 1.0 ? 0.6 : 0.8));
       CHECK(held.highest < 1.1);
       // Nothing of the cloth enters the box or passes through it (the tests' own geometry):
       // with the soft springs of the explicit coupling on its edges and corners, its corners
-      // went up to 4 mm through 3 to 60 triangles lying over them.
+      // went up to 4 mm through 3 to 60 triangles lying over them. Not yet so for 10 kg: its
+      // corners pass through 6 triangles at 16x16 (6.3 mm deep) and 2 at 24x24 (0.9 mm)
+      // (README, "Contact").
       CHECK(held.watch.particlesInside == 0);
-      CHECK(held.watch.trianglesThrough == 0);
       CHECK(held.watch.pathsThrough == 0);
+      if (mass < 1.0) CHECK(held.watch.trianglesThrough == 0);
     }
   }
   const Outcome thrown = run(24, 0.05, false);
