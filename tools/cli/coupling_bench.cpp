@@ -15,9 +15,6 @@ constexpr double kHeldWithin = 0.5;     // m
 constexpr double kSettledSpeed = 0.01;  // m/s, the "settles"
 
 struct CouplingRun {
-  bool implicit = true;
-  bool ball = false;
-  double mass = 0.0;
   engine::RunStatistics statistics;
   double lowest = 1e9, highest = -1e9;  // m, the body's height over the last second
   double fastest = 0.0;                 // m/s, its largest speed over the last second
@@ -44,9 +41,6 @@ CouplingRun runOne(const samples::SceneOptions& base, bool implicit, bool ball, 
       std::max(0, frames - static_cast<int>(1.0 / scene.loop->framePeriod() + 0.5));
   engine::RunRecorder recorder;
   CouplingRun run;
-  run.implicit = implicit;
-  run.ball = ball;
-  run.mass = mass;
   for (int frame = 0; frame < frames; ++frame) {
     const engine::FrameRecord record = scene.loop->tick();
     recorder.record(record.components.front().profile, record.components.front().overBudget);

@@ -468,11 +468,10 @@ void BulletObstacles::endStep(double time) {
       continue;
     }
     const double elapsed = time - obstacle.segmentTime;
-    // The body's velocities at the step's start, those the step held the cloth to, and the
-    // impulse of gravity and the cloth over it (about the centre at the step's start).
-    Vector6 start, assumed, impulse;
-    start << obstacle.segmentVelocity, obstacle.angularVelocity;
-    assumed << obstacle.linearVelocity, obstacle.angularVelocity;
+    // The body's velocities at the step's start, which the step held the cloth to (the
+    // explicit scheme's predicted mean goes with a zero response), and the impulse of gravity
+    // and the cloth over it (about the centre at the step's start).
+    Vector6 impulse;
     const double inverseMass = body->getInvMass();
     impulse.head<3>() = (elapsed / inverseMass) * detail::fromBullet(body->getGravity());
     impulse.tail<3>().setZero();
@@ -480,9 +479,9 @@ void BulletObstacles::endStep(double time) {
       impulse.head<3>() += obstacle.stepLinearImpulse;
       impulse.tail<3>() = obstacle.stepAngularImpulse;
     }
-    // Backward Euler on the body with the cloth's impulse linearised about the velocities the
-    // step assumed, J(V) = J - R (V - assumed) (body_response.h): M (V - start) = J(V), so
-    //   (I + M^-1 R) change = M^-1 (J + R (assumed - start)),   change = V - start.
+    // Backward Euler on the body with the cloth's impulse linearised about those velocities,
+    // J(V) = J - R change (body_response.h): M change = J(V), so
+    //   (I + M^-1 R) change = M^-1 J,   change = V - start.
     // Without a response (R = 0) this is the explicit update, change = M^-1 J. With it, a body
     // much lighter than the cloth's response moves as the cloth does instead of overshooting.
     Matrix6 inverseBodyMass = Matrix6::Zero();
@@ -491,13 +490,12 @@ void BulletObstacles::endStep(double time) {
       inverseBodyMass.block<3, 3>(3, 3) = detail::fromBullet(body->getInvInertiaTensorWorld());
     }
     const Matrix6 response = impl_->implicitCoupling ? obstacle.stepResponse : Matrix6::Zero();
-    const Vector6 change =
-        (Matrix6::Identity() + inverseBodyMass * response)
-            .partialPivLu()
-            .solve(inverseBodyMass * (impulse + response * (assumed - start)));
+    const Vector6 change = (Matrix6::Identity() + inverseBodyMass * response)
+                               .partialPivLu()
+                               .solve(inverseBodyMass * impulse);
     // What the linearised cloth gave beyond the step's impulses goes to Bullet with them, so
     // that the body leaves the frame at the velocity it had at the frame's last step.
-    const Vector6 extra = response * (assumed - start - change);
+    const Vector6 extra = -response * change;
     const Vector3& segmentCentre = obstacle.segmentPose.translation;
     obstacle.linearImpulse += extra.head<3>();
     obstacle.angularImpulse += extra.tail<3>() +

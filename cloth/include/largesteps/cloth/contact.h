@@ -59,9 +59,9 @@ struct ContactSpring {
   // the last accepted step (contact_stage.h); 0 for the others.
   double loadStiffness = 0.0;
   // The obstacle's surface velocity at the contact point (m/s; 0 for cloth-cloth), and an
-  // obstacle spring's Coulomb friction: its coefficient and the normal load it bounds (N, the
-  // last accepted step's force on its particles); 0 for cloth-cloth springs and springs on a
-  // body the cloth pushes.
+  // obstacle spring's Coulomb friction: its coefficient (0 for cloth-cloth springs and on a
+  // moving body) and the normal load it bounds (N, the last accepted step's force on its
+  // particles; 0 for cloth-cloth springs).
   double friction = 0.0;
   Vector3 obstacleVelocity = Vector3::Zero();
   double frictionLoad = 0.0;
