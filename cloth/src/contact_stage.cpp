@@ -396,10 +396,13 @@ void ContactStage::accept(const StepInputs& inputs, const ContactSettings& setti
       const double bound = contact.friction * pushing;
       if (friction.norm() > bound) {
         // Static friction cannot hold it: it slides from the next step, friction pushing the
-        // way the constraint did, at the Coulomb bound.
+        // way the constraint did, at the Coulomb bound. Over this step the constraint held it
+        // all the same, so the body feels all of what the particle felt: given only the bound,
+        // the body was dragged less than the cloth it dragged, and the difference pumped the
+        // hammock's light boxes into spinning in place, through the cloth (0.2 kg: 0.1-0.3 m/s
+        // after 10 s; with the whole impulse it settles).
         sliding_[p] = 1;
         particle(frictionDirection_, p) = friction.normalized();
-        friction *= bound / friction.norm();
       }
     } else {
       const FrictionTerm& term = friction_[k];
