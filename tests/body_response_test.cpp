@@ -1,14 +1,17 @@
 // The cloth's response to the bodies it pushes (body_response.h): what addBodyResponse gives a
 // back end is the quadratic form of the step's matrix over the contacts' held directions, body
 // by body, plus each sliding contact's friction damper and each obstacle spring's h c + h^2 k
-// along its normal.
+// along its normal; and the springs on pushed bodies hand out bounded impulses on small steps.
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <map>
+#include <memory>
 #include <vector>
 
 #include "largesteps/cloth/body_response.h"
+#include "largesteps/cloth/contact_response.h"
 
 namespace {
 
@@ -150,4 +153,48 @@ TEST_CASE("the response a pushed body gets is the step's matrix over its own con
   const double effective = 1.0 / (0.25 / 0.02 + 0.25 / 0.01);
   CHECK(springResponse(spring, settings, h, masses) ==
         Approx((settings.springDamping + settings.edgeSpringStiffness) * effective));
+}
+
+TEST_CASE("a spring on a pushed body closes its shortfall at no more than the push speed, so "
+          "its impulse stays bounded on small steps",
+          "[contact][coupling]") {
+  // An obstacle spring touching its body (gap 0, rest 1 cm) between two particles at rest.
+  ContactSpring spring;
+  spring.count = 2;
+  spring.particles = {0, 1, 0, 0};
+  spring.weights = {0.5, 0.5, 0.0, 0.0};
+  spring.normal = Vector3(0.0, 1.0, 0.0);
+  spring.obstacle = 0;
+  spring.stiff = true;
+  spring.gap = 0.0;
+  spring.rest = 0.01;
+  const ContactSettings settings;
+  const std::vector<double> masses = {1e-4, 1e-4};  // kg
+  const Vector still = Vector::Zero(6);
+  const double effective = 1.0 / (0.25 / 1e-4 + 0.25 / 1e-4);  // kg
+  for (const double h : {1.0 / 30.0, 1.0 / 30720.0}) {
+    CAPTURE(h);
+    ContactSpring pushing = spring;
+    pushing.pushesObstacle = true;
+    // Impulse over the step (N s) with nothing moved: k times the offset the step works on.
+    const double held = h * springForceAtEnd(spring, settings, h, masses, still, still, still);
+    const double pushed = h * springForceAtEnd(pushing, settings, h, masses, still, still, still);
+    const double k = settings.edgeSpringStiffness * effective / (h * h);
+    CHECK(held == Approx(h * k * spring.rest));
+    CHECK(pushed == Approx(h * k * std::min(spring.rest, settings.maxPushSpeed * h)));
+    // The step's right-hand side asks the same of each particle (w h scalar n).
+    BlockSparseMatrix matrix(std::make_shared<const BlockSparsityPattern>(
+        BlockSparsityPattern::fromPairs(2, {{0, 1}})));
+    Vector rightHandSide = Vector::Zero(6);
+    addContactSprings({pushing}, settings, h, masses, still, still, matrix, rightHandSide);
+    CHECK(rightHandSide(1) == Approx(0.5 * pushed));
+    CHECK(rightHandSide(4) == Approx(0.5 * pushed));
+  }
+  // On the whole step the cap is far (10 cm) and both agree; on the smallest step the still
+  // body's spring hands out 1/h times more, the pushed body's the same 3 m/s worth.
+  const double smallest = 1.0 / 30720.0;
+  ContactSpring pushing = spring;
+  pushing.pushesObstacle = true;
+  CHECK(smallest * springForceAtEnd(pushing, settings, smallest, masses, still, still, still) ==
+        Approx(settings.edgeSpringStiffness * effective * settings.maxPushSpeed));
 }

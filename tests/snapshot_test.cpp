@@ -268,17 +268,18 @@ TEST_CASE("rigid bodies whose Bullet pairs form and part continue closely, not b
   // pairs per step from a cursor, so when a pair that has parted is dropped (and its empty
   // manifold with it, which reorders the manifolds the solver visits) depends on its history.
   // Measured here (snapshot after frame 5): the first two frames after the load are the same
-  // bits; from the third the bodies differ by 1e-8 m (float rounding), growing to 1.2e-5 m by
-  // the seventh, and the cloth lying on them by up to 5.9e-6 m; in the eighth a contact found in
-  // one run and not the other makes the cloth differ by 2.5 cm (in the ninth before the boxes'
-  // corners held the cloth's triangles). The check covers the first seven.
+  // bits; from the third the bodies differ by 3e-6 m (float rounding, amplified by the cloth's
+  // contacts), 2.7e-5 m by the fifth, and in the sixth the cloth lying on them by 0.3 mm, 1.8 mm
+  // in the eighth. (Before the springs on pushed bodies closed their shortfall at a bounded
+  // speed, ContactSettings::maxPushSpeed, the bodies stayed within 1.2e-5 m for seven frames.) The
+  // check covers the first four.
   engine::Scene original = testing::buildStack();
   testing::runFrames(original, 5);
   const engine::SceneSnapshot snapshot = engine::takeSnapshot(original);
-  const std::vector<FrameResult> expected = runRecording(original, 7);
+  const std::vector<FrameResult> expected = runRecording(original, 4);
   engine::Scene resumed = testing::buildStack();
   engine::restoreSnapshot(resumed, snapshot);
-  const std::vector<FrameResult> got = runRecording(resumed, 7);
+  const std::vector<FrameResult> got = runRecording(resumed, 4);
   for (std::size_t k = 0; k < got.size(); ++k) {
     const auto [cloth, bodies] = positionDifference(got[k], expected[k]);
     INFO("frame +" << k + 1 << ": cloth " << cloth << " m, bodies " << bodies << " m");

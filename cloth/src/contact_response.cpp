@@ -25,6 +25,14 @@ SpringCoefficients coefficientsOf(const ContactSpring& spring, const ContactSett
   return {stiffness, settings.springDamping * mass / stepSize};
 }
 
+// What a step of `stepSize` asks of a spring whose gap minus rest length is `offset` once the
+// position correction has moved its particles (m, negative when closer than the rest): all of
+// it, or for a spring on a pushed body no more than maxPushSpeed h (ContactSettings).
+double limitedOffset(const ContactSpring& spring, const ContactSettings& settings,
+                     double stepSize, double offset) {
+  return spring.pushesObstacle ? std::max(offset, -settings.maxPushSpeed * stepSize) : offset;
+}
+
 // sum_k w_k n . vector_k
 double alongGradient(const ContactSpring& spring, const Vector& vector) {
   double sum = 0.0;
@@ -55,10 +63,11 @@ void addContactSprings(const std::vector<ContactSpring>& springs, const ContactS
   for (const ContactSpring& spring : springs) {
     const auto [k, c] = coefficientsOf(spring, settings, h, masses);
     const double rate = alongGradient(spring, velocities) - spring.obstacleNormalVelocity();
-    const double displacement = h * alongGradient(spring, velocities) +
-                                alongGradient(spring, correction) -
-                                h * spring.obstacleNormalVelocity();
-    const double scalar = -k * (spring.gap - spring.rest + displacement) - c * rate;
+    const double corrected = spring.gap - spring.rest + alongGradient(spring, correction);
+    const double displacement =
+        h * alongGradient(spring, velocities) - h * spring.obstacleNormalVelocity();
+    const double scalar =
+        -k * (limitedOffset(spring, settings, h, corrected) + displacement) - c * rate;
     const Matrix3 normalOuter = spring.normal * spring.normal.transpose();
     const double matrixScale = springResponse(spring, settings, h, masses);
     // Coulomb friction of an obstacle spring, as a tangential damper on the contact point's
@@ -126,10 +135,16 @@ double springForceAtEnd(const ContactSpring& spring, const ContactSettings& sett
                         double stepSize, const std::vector<double>& masses, const Vector& start,
                         const Vector& end, const Vector& endVelocities) {
   const auto [k, c] = coefficientsOf(spring, settings, stepSize, masses);
-  const double gapAtEnd = spring.gap + alongGradient(spring, end) - alongGradient(spring, start) -
-                          stepSize * spring.obstacleNormalVelocity();
+  // The step moved the particles by h v + y (the paper's section 5.2), so y along the gradient
+  // is what is left of their motion once the velocity's part is taken out.
+  const double alongVelocity = stepSize * alongGradient(spring, endVelocities);
+  const double correction =
+      alongGradient(spring, end) - alongGradient(spring, start) - alongVelocity;
+  const double offsetAtEnd =
+      limitedOffset(spring, settings, stepSize, spring.gap - spring.rest + correction) +
+      alongVelocity - stepSize * spring.obstacleNormalVelocity();
   const double rate = alongGradient(spring, endVelocities) - spring.obstacleNormalVelocity();
-  const double stretch = gapAtEnd < spring.rest ? gapAtEnd - spring.rest : 0.0;
+  const double stretch = std::min(offsetAtEnd, 0.0);
   return -k * stretch - c * rate;
 }
 

@@ -100,6 +100,14 @@ struct ContactSettings {
   // at steps of 1/120 s, and the full step let the corner through (3 to 4 steps a frame at rest).
   double edgeSpringStiffness = 10.0;
   double springDamping = 10.0;
+  // The fastest a spring on a body the cloth pushes closes what the position correction left of
+  // its shortfall, m/s: a step of h works on at most this times h of it. A spring's force grows
+  // like 1/h^2, so on the stepper's smallest steps (1/30720 s) the centimetre between a touching
+  // edge and its rest asked for 300 m/s, and the reaction launched the hammock's 0.05 kg box at
+  // 45 m/s. At 3 m/s (Box2D's contact push-out speed is the same) a step of 1/30 s works on up
+  // to 10 cm, ten times an obstacle's thickness, so whole steps are as before. At 1 m/s the
+  // 10 kg box took 8 steps a frame instead of 2.
+  double maxPushSpeed = 3.0;
   // A contact is found when the particle is within this multiple of the obstacle's thickness,
   // so a particle resting on the surface does not flicker in and out of contact.
   double detectionFactor = 1.25;
