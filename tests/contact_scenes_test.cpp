@@ -464,6 +464,37 @@ TEST_CASE("the hammock holds boxes of 0.05 to 10 kg; the explicit coupling threw
   CHECK((thrown.lowest < 0.8 || thrown.highest > 1.1));
 }
 
+TEST_CASE("light balls in the hammock come to rest", "[contact][coupling][scene]") {
+  // A ball of 0.05 or 0.2 kg dropped into the 24x24 hammock: after 10 s no point of it moves
+  // faster than 1 cm/s over the last second (the centre's speed plus the turning rate times
+  // the radius). While a sticking contact whose friction broke gave the ball only the Coulomb
+  // bound of what it gave the cloth, both kept spinning, 1.1 m/s at their surface
+  // (contact_stage.cpp, accept). Not at every size yet: at 20x20 the balls still turn at up to
+  // 2.7 m/s at their surface, at 16x16 the 0.05 kg one at 0.1 m/s (README, coupling).
+  for (const double mass : {0.05, 0.2}) {
+    samples::SceneOptions options = contactOptions(24);
+    options.boxMass = mass;
+    options.ball = true;
+    engine::Scene scene = samples::buildHammock(options);
+    const int ball = scene.world->findBody("box");
+    const double radius = 0.1;  // m, the scene's ball
+    double fastest = 0.0;       // m/s
+    double lowest = 1e9;        // m
+    const Watch watch = runWatching(scene, 300, false, [&](int frame) {
+      if (frame < 270) return;
+      const btRigidBody& body = scene.world->body(ball);
+      fastest = std::max(fastest, double(body.getLinearVelocity().length() +
+                                         body.getAngularVelocity().length() * radius));
+      lowest = std::min(lowest, scene.world->poseOf(ball).position.y());
+    });
+    CAPTURE(mass, fastest, lowest);
+    CHECK(watch.failedFrames == 0);
+    CHECK(watch.particlesInside == 0);
+    CHECK(lowest > 0.8);  // in the hammock, not on the ground
+    CHECK(fastest < 0.01);
+  }
+}
+
 TEST_CASE("under a budget every frame overruns, every contact scene stays sound",
           "[contact][budget][scene]") {
   // A work clock of 5 ms an attempt against 1 ms: every frame is over and every lever the

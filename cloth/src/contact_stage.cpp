@@ -398,9 +398,9 @@ void ContactStage::accept(const StepInputs& inputs, const ContactSettings& setti
         // Static friction cannot hold it: it slides from the next step, friction pushing the
         // way the constraint did, at the Coulomb bound. Over this step the constraint held it
         // all the same, so the body feels all of what the particle felt: given only the bound,
-        // the body was dragged less than the cloth it dragged, and the difference pumped the
-        // hammock's light boxes into spinning in place, through the cloth (0.2 kg: 0.1-0.3 m/s
-        // after 10 s; with the whole impulse it settles).
+        // the body was dragged less than the cloth it dragged, and the difference kept the
+        // hammock's light balls spinning (1.1 m/s at their surface after 10 s at 24x24; with
+        // the whole impulse they rest, tested).
         sliding_[p] = 1;
         particle(frictionDirection_, p) = friction.normalized();
       }

@@ -69,7 +69,7 @@ struct BenchOptions {
   bool contactOnly = false;
   bool contact = true;
   // The hammock's boxes (coupling_bench.h): frames, and whether to run only them.
-  int couplingFrames = 120;
+  int couplingFrames = 300;  // 10 s: the hammock's sag mode takes seconds to die out
   int couplingResolution = 24;
   bool couplingOnly = false;
   bool kernels = false;  // the element kernels alone (kernel_bench.h)

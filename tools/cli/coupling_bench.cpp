@@ -17,7 +17,9 @@ constexpr double kSettledSpeed = 0.01;  // m/s, the issue's "settles"
 struct CouplingRun {
   engine::RunStatistics statistics;
   double lowest = 1e9, highest = -1e9;  // m, the body's height over the last second
-  double fastest = 0.0;                 // m/s, its largest speed over the last second
+  // m/s, the largest speed of any of its points over the last second: its centre's speed plus
+  // its turning rate times its bounding radius (a ball spinning in place is not at rest).
+  double fastest = 0.0;
   bool finite = true;
   bool held() const {
     return lowest > kHammockHeight - kHeldWithin && highest < kHammockHeight + kHeldWithin;
@@ -39,6 +41,9 @@ CouplingRun runOne(const samples::SceneOptions& base, bool implicit, bool ball, 
   const int box = scene.world->findBody("box");
   const int lastSecond =
       std::max(0, frames - static_cast<int>(1.0 / scene.loop->framePeriod() + 0.5));
+  btVector3 centre;
+  btScalar radius = 0;  // m
+  scene.world->body(box).getCollisionShape()->getBoundingSphere(centre, radius);
   engine::RunRecorder recorder;
   CouplingRun run;
   for (int frame = 0; frame < frames; ++frame) {
@@ -48,8 +53,9 @@ CouplingRun runOne(const samples::SceneOptions& base, bool implicit, bool ball, 
     const double height = scene.world->poseOf(box).position.y();
     run.lowest = std::min(run.lowest, height);
     run.highest = std::max(run.highest, height);
-    run.fastest = std::max(run.fastest,
-                           double(scene.world->body(box).getLinearVelocity().length()));
+    const btRigidBody& body = scene.world->body(box);
+    run.fastest = std::max(run.fastest, double(body.getLinearVelocity().length() +
+                                               body.getAngularVelocity().length() * radius));
   }
   run.statistics = recorder.statistics();
   run.finite = scene.loop->components().front()->cloth().state().positions.allFinite();
@@ -105,7 +111,7 @@ bool runCouplingBench(const samples::SceneOptions& base, const std::vector<doubl
                 held, count, settled);
   }
   std::printf("(implicit: the bodies' update with the cloth's response (body_response.h), the default; explicit: the scheme before it, for comparison; lowest, highest: the body's centre height over the last second, m, the cloth "
-              "hanging at 1 m; fastest: its largest speed then, m/s; settled: under %g m/s; "
+              "hanging at 1 m; fastest: the largest speed of any of its points then (centre's speed plus turning rate times bounding radius), m/s; settled: under %g m/s; "
               "FAILED: a failed frame, a non-finite state, or the body more than %g m from the "
               "cloth's height)\n",
               kSettledSpeed, kHeldWithin);

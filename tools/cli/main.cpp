@@ -34,7 +34,7 @@ void printUsage(std::FILE* stream) {
                "                 [--contact-res N]... (32 64 128) [--contact-frames N (60)]\n"
                "                 [--contact-only] [--no-contact]\n"
                "      and the hammock holding boxes of 0.05 to 50 kg:\n"
-               "                 [--coupling-res N (24)] [--coupling-frames N (120)] [--coupling-only]\n"
+               "                 [--coupling-res N (24)] [--coupling-frames N (300)] [--coupling-only]\n"
                "  largesteps tolerance [--res N]... (32 64 128) [--frames N (60)]\n"
                "      error of dv against exact solves, and cost, across solver tolerances\n"
                "  largesteps profile SCENE [scene flags] [--out DIR] [--worst N (5)] [--no-chart]\n"
