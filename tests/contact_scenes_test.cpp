@@ -404,8 +404,8 @@ TEST_CASE("a dynamic box lying in a hammock is held up by the cloth (two-way cou
     }
     return held;
   };
-  // Coupled, the box sinks into the hammock (at 1 m) and stays there, bouncing a little (it does
-  // not settle: README, "Contact").
+  // Coupled, the box sinks into the hammock (at 1 m) and stays there, bouncing a little (3 s is
+  // too soon to settle; after 10 s it moves at 2 cm/s: README, "Coupling").
   const Held coupled = hold(true);
   CHECK(coupled.failedFrames == 0);
   CHECK(coupled.lowest > 0.8);
