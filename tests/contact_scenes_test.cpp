@@ -464,6 +464,33 @@ TEST_CASE("the hammock holds boxes of 0.05 to 10 kg; the explicit coupling threw
   CHECK((thrown.lowest < 0.8 || thrown.highest > 1.1));
 }
 
+TEST_CASE("the strain limiter carries a 50 kg ball in the hammock", "[contact][coupling][scene]") {
+  // At 5000 N/m the sheet cannot carry 490 N within its 10% strain bound: the implicit step
+  // stretches it past the bound and the limiter takes the stretch back, moving the ball's
+  // contacts into the ball, which goes with them (ContactSettings, accept). When the limiter
+  // held the contacts still along their normals instead (as if the ball were infinitely
+  // heavy), the ball fell through to the ground at every size from 16 to 28.
+  samples::SceneOptions options = contactOptions(24);
+  options.boxMass = 50.0;
+  options.ball = true;
+  engine::Scene scene = samples::buildHammock(options);
+  const int ball = scene.world->findBody("box");
+  double lowest = 1e9, highest = -1e9;  // m, the ball's centre over the last second
+  const Watch watch = runWatching(scene, 120, false, [&](int frame) {
+    if (frame < 90) return;
+    const double height = scene.world->poseOf(ball).position.y();
+    lowest = std::min(lowest, height);
+    highest = std::max(highest, height);
+  });
+  CAPTURE(lowest, highest, watch.peakStrain, watch.deepest);
+  CHECK(watch.failedFrames == 0);
+  CHECK(watch.nonFinite == 0);
+  CHECK(lowest > 0.5);  // in the hammock, sagging under the ball; the ground is at 0
+  CHECK(highest < 1.1);
+  CHECK(watch.particlesInside == 0);
+  CHECK(watch.pathsThrough == 0);
+}
+
 TEST_CASE("light balls in the hammock come to rest", "[contact][coupling][scene]") {
   // A ball of 0.05 or 0.2 kg dropped into the 24x24 hammock: after 10 s no point of it moves
   // faster than 1 cm/s over the last second (the centre's speed plus the turning rate times

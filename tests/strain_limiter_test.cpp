@@ -79,7 +79,7 @@ cloth::StrainLimitResult limit(Sheet& sheet, const std::vector<cloth::ParticleCo
                                std::size_t firstContact = 0) {
   cloth::StrainLimiter limiter;
   return limiter.apply(*sheet.asset, sheet.masses, pins, firstContact == 0 ? pins.size() : firstContact,
-                       kBounds, {}, 1.0, 1.0, kStep, sheet.state);
+                       nullptr, kBounds, {}, 1.0, 1.0, kStep, sheet.state);
 }
 
 }  // namespace

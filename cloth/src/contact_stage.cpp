@@ -249,9 +249,12 @@ StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettin
   terms_.friction = &friction_;
   terms_.constraintImpulse = &impulse_;
   terms_.system = nullptr;  // the integrator's, once it has solved
+  movesBody_.clear();
+  for (const ObstacleContact& contact : contacts_)
+    movesBody_.push_back(contact.pushesObstacle ? 1 : 0);
   return StepInputs{inputs.asset,    inputs.forces,  inputs.masses,  inputs.externalForce,
                     stepConstraints_, correction_,   inputs.solver,  inputs.threads,
-                    &terms_,         inputs.air,     inputs.strainBounds};
+                    &terms_,         inputs.air,     inputs.strainBounds, &movesBody_};
 }
 
 ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
@@ -364,7 +367,8 @@ int ContactStage::holdInside(ClothState& candidate, std::vector<ParticleConstrai
 }
 
 void ContactStage::accept(const StepInputs& inputs, const ContactSettings& settings,
-                          const ClothState& start, const ClothState& candidate, double stepSize) {
+                          const ClothState& start, const ClothState& candidate, double stepSize,
+                          const Vector& limiterMoves) {
   const double h = stepSize;
   for (Index p : unreleased_)
     released_[p] = 0;
@@ -450,9 +454,49 @@ void ContactStage::accept(const StepInputs& inputs, const ContactSettings& setti
                       contactOf_, *obstacles_);
     }
   }
-  if (obstacles_ != nullptr)
+  if (obstacles_ != nullptr) {
     obstacles_->endStep(candidate.time);
+    if (pushesBodies_ && limiterMoves.size() == candidate.positions.size())
+      moveBodiesWithLimiter(limiterMoves, h);
+  }
   sideReference_ = start.positions;
+}
+
+void ContactStage::moveBodiesWithLimiter(const Vector& limiterMoves, double h) {
+  // The limiter moved a contact on a pushed body into it (along -n) where the cloth could not
+  // otherwise stay within its strain bounds: an inextensible sheet carrying the body. The body
+  // goes with its contacts, by their mean move into it, in position and over the rest of the
+  // frame in velocity (the particles got the same move / h).
+  bodyMoves_.clear();
+  const auto add = [&](int obstacle, const Vector3& normal, const Vector3& move) {
+    const double into = -normal.dot(move);
+    if (!(into > 0.0))
+      return;
+    auto found = std::find_if(bodyMoves_.begin(), bodyMoves_.end(),
+                              [&](const BodyMove& entry) { return entry.obstacle == obstacle; });
+    if (found == bodyMoves_.end()) {
+      bodyMoves_.push_back(BodyMove{obstacle});
+      found = bodyMoves_.end() - 1;
+    }
+    found->sum -= into * normal;
+    ++found->count;
+  };
+  for (const ObstacleContact& contact : contacts_) {
+    if (contact.pushesObstacle && contact.obstacle >= 0 && !released_[contact.particle])
+      add(contact.obstacle, contact.normal, particle(limiterMoves, contact.particle));
+  }
+  // The obstacle springs too (an edge or a corner of the body held by the cloth's side), by
+  // the move of their point on the cloth.
+  for (const ContactSpring& spring : edgeSprings_) {
+    if (!spring.pushesObstacle || spring.obstacle < 0)
+      continue;
+    Vector3 move = Vector3::Zero();
+    for (int k = 0; k < spring.count; ++k)
+      move += spring.weights[k] * particle(limiterMoves, spring.particles[k]);
+    add(spring.obstacle, spring.normal, move);
+  }
+  for (const BodyMove& move : bodyMoves_)
+    obstacles_->moveBody(move.obstacle, move.sum / move.count, h);
 }
 
 ContactCounts ContactStage::counts() const {

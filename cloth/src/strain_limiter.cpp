@@ -33,10 +33,13 @@ double largestStrain(const ClothAsset& asset, const Vector& positions, const dou
 
 StrainLimitResult StrainLimiter::apply(const ClothAsset& asset, const std::vector<double>& masses,
                                        const std::vector<ParticleConstraint>& constraints,
-                                       std::size_t firstContact, const StrainBounds& bounds,
+                                       std::size_t firstContact,
+                                       const std::vector<char>* freeContacts,
+                                       const StrainBounds& bounds,
                                        const StrainLimitSettings& settings, double restU,
                                        double restV, double stepSize, ClothState& candidate) {
   StrainLimitResult result;
+  moves_.resize(0);
   if (!bounds.active())
     return result;
   const auto& triangles = asset.triangles();
@@ -77,6 +80,10 @@ StrainLimitResult StrainLimiter::apply(const ClothAsset& asset, const std::vecto
     inverseMass_[i] = 1.0 / masses[i];
   for (std::size_t k = 0; k < constraints.size(); ++k) {
     const ParticleConstraint& constraint = constraints[k];
+    // A contact on a body the cloth pushes: the body goes where the particle is moved.
+    if (k >= firstContact && freeContacts != nullptr && k - firstContact < freeContacts->size() &&
+        (*freeContacts)[k - firstContact] != 0)
+      continue;
     constrained_[constraint.particle] = 1;
     // A contact only ever holds its particle out of the obstacle: the limiter may slide it over
     // the surface, even where friction holds it in the step.
@@ -171,8 +178,9 @@ StrainLimitResult StrainLimiter::apply(const ClothAsset& asset, const std::vecto
   }
   // The velocities take the same displacement over the step, so x1 = x0 + h v1 + y still holds.
   const double inverseStep = 1.0 / stepSize;
+  moves_ = x - before_;
   for (Index i = 0; i < n; ++i) {
-    const Vector3 move = particle(x, i) - particle(before_, i);
+    const Vector3 move = particle(moves_, i);
     result.largestMove = std::max(result.largestMove, move.norm());
     particle(candidate.velocities, i) += inverseStep * move;
   }

@@ -634,6 +634,8 @@ void PhysicsWorld::endFrame(double time, double duration) {
       body.rigidBody->activate(true);
     }
   }
+  // The pushed bodies go where the cloth's strain limiter carried them (moveBody).
+  obstacles_->applyMoves();
   // Substeps of equal length h <= maxSubStep_ driven one at a time: Bullet's own fixed-step
   // mode (stepSimulation(T, max, fixed)) keeps the remainder of T that is not a whole number of
   // substeps for the next call, so the bodies would not be at time + T when the frame ends.

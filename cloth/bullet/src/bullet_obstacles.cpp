@@ -454,6 +454,35 @@ void BulletObstacles::addResponse(int obstacle, const cloth::Vector3& point,
   response.block<3, 3>(3, 3) -= atPoint * block * atOther;
 }
 
+void BulletObstacles::moveBody(int obstacle, const cloth::Vector3& displacement,
+                               double stepSize) {
+  impl_->checked(obstacle);
+  auto& target = impl_->obstacles[static_cast<std::size_t>(obstacle)];
+  if (!target.pushed() || !(stepSize > 0.0) || !displacement.allFinite())
+    return;
+  // Where the cloth's next steps see it, and how fast it goes on (the particles it moved
+  // took the same move over the step); Bullet gets the velocity as an impulse with the
+  // cloth's others and the move itself at the frame's end (applyMoves).
+  const Vector3 velocity = displacement / stepSize;
+  target.segmentPose.translation += displacement;
+  target.segmentVelocity += velocity;
+  target.linearVelocity += velocity;
+  target.linearImpulse += velocity / static_cast<double>(target.body->getInvMass());
+  target.pendingMove += displacement;
+}
+
+void BulletObstacles::applyMoves() {
+  for (auto& obstacle : impl_->obstacles) {
+    if (obstacle.pendingMove.squaredNorm() == 0.0 || !obstacle.pushed())
+      continue;
+    btTransform transform = obstacle.body->getCenterOfMassTransform();
+    transform.setOrigin(transform.getOrigin() + detail::toBullet(obstacle.pendingMove));
+    obstacle.body->setCenterOfMassTransform(transform);
+    obstacle.body->activate(true);
+    obstacle.pendingMove = Vector3::Zero();
+  }
+}
+
 void BulletObstacles::setImplicitCoupling(bool implicit) {
   impl_->implicitCoupling = implicit;
 }

@@ -73,6 +73,7 @@ struct BulletObstacles::Impl {
     // velocities (linear, then angular about the segment's centre): N s per m/s, N m s per rad/s.
     Eigen::Matrix<double, 6, 6> stepResponse = Eigen::Matrix<double, 6, 6>::Zero();
     bool moving = false;
+    Vector3 pendingMove = Vector3::Zero();     // m, moveBody's since the frame began
     Vector3 linearImpulse = Vector3::Zero();   // N s
     Vector3 angularImpulse = Vector3::Zero();  // N m s, about the frame-start centre
 

@@ -60,6 +60,13 @@ class ObstacleCollider {
   // now, for the rest of the frame (a back end with dynamic bodies changes their velocities, so
   // the cloth's next steps see the body respond; none by default).
   virtual void endStep(double time) { (void)time; }
+
+  // After endStep: the strain limiter moved the cloth's contacts on a body the cloth pushes
+  // into it by `displacement` (m, world) over the last step of `stepSize` s; the body goes with
+  // them, in position now and in velocity from now on. Ignored by default.
+  virtual void moveBody(int obstacle, const Vector3& displacement, double stepSize) {
+    (void)obstacle, (void)displacement, (void)stepSize;
+  }
 };
 
 // Candidate pairs of triangles for cloth-cloth contact from a hierarchy over the cloth's

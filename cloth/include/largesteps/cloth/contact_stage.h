@@ -86,8 +86,10 @@ class ContactStage {
     forced_.clear();
     heldInside_.clear();
   }
+  // `limiterMoves` (3n, m): what the strain limiter moved each particle by in this step; a
+  // pushed body follows the moves its contacts made into it (StepInputs::contactsMoveBodies).
   void accept(const StepInputs& inputs, const ContactSettings& settings, const ClothState& start,
-              const ClothState& candidate, double stepSize);
+              const ClothState& candidate, double stepSize, const Vector& limiterMoves);
 
   // What the stage remembers from one step to the next (cloth_snapshot.h), and setting it
   // back; the caller has checked the sizes (checkSnapshot). An empty memory makes the stage
@@ -107,6 +109,8 @@ class ContactStage {
   void resize(Index particleCount);
   void collectContacts();
   void buildCorrection(const StepInputs& inputs);
+  // The pushed bodies follow their contacts' moves into them by the strain limiter (accept).
+  void moveBodiesWithLimiter(const Vector& limiterMoves, double h);
 
   ObstacleCollider* obstacles_ = nullptr;
   std::unique_ptr<TriangleHierarchy> hierarchy_;
@@ -154,6 +158,14 @@ class ContactStage {
   bool nearPushedBody_ = false;
   // accept's scratch: where each obstacle spring pushed (m), and each particle's contact (-1).
   std::vector<Vector3> springPoints_;
+  std::vector<char> movesBody_;  // per contact: on a body the cloth pushes (StepInputs)
+  // accept's scratch: per pushed body, the limiter's moves into it (m) and how many.
+  struct BodyMove {
+    int obstacle = -1;
+    Vector3 sum = Vector3::Zero();
+    int count = 0;
+  };
+  std::vector<BodyMove> bodyMoves_;
   std::vector<int> contactOf_;
 };
 

@@ -39,6 +39,10 @@ struct StepInputs {
   // The material's strain bounds: the stepper limits every candidate to them
   // (strain_limiter.h); zero bounds: no strain limiting.
   StrainBounds strainBounds;
+  // Per contact constraint (those after the user's): 1 where the contact lies on a body the
+  // cloth pushes. The strain limiter may move such a particle along the contact's normal, and
+  // the body follows it (contact_stage.h); null: none.
+  const std::vector<char>* contactsMoveBodies = nullptr;
 };
 
 class Integrator {

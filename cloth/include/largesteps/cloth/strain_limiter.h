@@ -20,6 +20,14 @@
 // and a free one takes 1/m_k of the share. For free corners and a target at the bound this is
 // the exact mass-weighted projection onto the constraint (w moves along w^ only).
 //
+// A contact on a body the cloth pushes is moved like a free particle, and the body follows
+// what its contacts were moved into it (ContactStage::accept): a sheet too soft to carry a
+// heavy body within its bounds carries it as if inextensible. Held along the normal, the
+// contacts made the body infinitely heavy, and a 50 kg ball fell through the hammock. With the
+// body's mass in the weights instead, a contact carrying a share of 50 kg would move some 10^4
+// times less per projection than a free particle (an estimate, not tried), too slow for the
+// sweeps.
+//
 // Momentum: sum_k dw_k = 0, so no projection moves the centre of mass, and a cloth's linear
 // momentum is kept exactly. Each projection is also free of torque about the positions it
 // sees, but the velocity correction dx / h does change the angular momentum of a spinning cloth
@@ -82,10 +90,16 @@ class StrainLimiter {
   // axis is the obstacle's normal (contact_stage.h) and which hold only along it here.
   // `masses` in kg per particle; restU and restV the rest length factors bu, bv of the stretch
   // condition.
+  // `freeContacts` (null: none): per contact constraint, 1 where the contact lies on a body
+  // the cloth pushes, whose particle the limiter moves like a free one (the body follows it,
+  // ContactStage::accept). What the limiter moved each particle by is `moves()` after it.
   StrainLimitResult apply(const ClothAsset& asset, const std::vector<double>& masses,
                           const std::vector<ParticleConstraint>& constraints,
-                          std::size_t firstContact, const StrainBounds& bounds, const StrainLimitSettings& settings,
+                          std::size_t firstContact, const std::vector<char>* freeContacts,
+                          const StrainBounds& bounds, const StrainLimitSettings& settings,
                           double restU, double restV, double stepSize, ClothState& candidate);
+  // The last apply's move of each particle (m, 3n); empty when it moved none.
+  const Vector& moves() const { return moves_; }
 
  private:
   void keepAngularMomentum(const std::vector<double>& masses, double stepSize,
@@ -98,6 +112,7 @@ class StrainLimiter {
   // Particles moved in this sweep and the last: only their triangles are visited again.
   std::vector<char> moved_, movedBefore_;
   Vector before_;
+  Vector moves_;
 };
 
 }  // namespace largesteps::cloth

@@ -119,6 +119,10 @@ class BulletObstacles final : public cloth::ObstacleCollider {
   // keeps a light one from being thrown out; Bullet still steps the body over the whole frame,
   // with the sum of the impulses and what the implicit update added to them.
   void endStep(double time) override;
+  void moveBody(int obstacle, const cloth::Vector3& displacement, double stepSize) override;
+  // Moves the pushed bodies by what the cloth's strain limiter moved them in the frame
+  // (moveBody); the owner calls it at the frame's end, before stepping the bodies.
+  void applyMoves();
   // false: the bodies take the step's impulses explicitly (change = M^-1 J) and the cloth's
   // next step sees them at a predicted mean velocity, the scheme before the implicit update;
   // for comparisons (largesteps bench's coupling rows, the tests' controls). true by default.
