@@ -250,8 +250,9 @@ StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettin
   terms_.constraintImpulse = &impulse_;
   terms_.system = nullptr;  // the integrator's, once it has solved
   movesBody_.clear();
+  const bool follows = obstacles_ != nullptr && obstacles_->movesBodies();
   for (const ObstacleContact& contact : contacts_)
-    movesBody_.push_back(contact.pushesObstacle ? 1 : 0);
+    movesBody_.push_back(follows && contact.pushesObstacle ? 1 : 0);
   return StepInputs{inputs.asset,    inputs.forces,  inputs.masses,  inputs.externalForce,
                     stepConstraints_, correction_,   inputs.solver,  inputs.threads,
                     &terms_,         inputs.air,     inputs.strainBounds, &movesBody_};

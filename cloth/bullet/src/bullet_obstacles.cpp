@@ -458,7 +458,7 @@ void BulletObstacles::moveBody(int obstacle, const cloth::Vector3& displacement,
                                double stepSize) {
   impl_->checked(obstacle);
   auto& target = impl_->obstacles[static_cast<std::size_t>(obstacle)];
-  if (!target.pushed() || !(stepSize > 0.0) || !displacement.allFinite())
+  if (!movesBodies() || !target.pushed() || !(stepSize > 0.0) || !displacement.allFinite())
     return;
   // Where the cloth's next steps see it, and how fast it goes on (the particles it moved
   // took the same move over the step); Bullet gets the velocity as an impulse with the
@@ -469,6 +469,10 @@ void BulletObstacles::moveBody(int obstacle, const cloth::Vector3& displacement,
   target.linearVelocity += velocity;
   target.linearImpulse += velocity / static_cast<double>(target.body->getInvMass());
   target.pendingMove += displacement;
+}
+
+bool BulletObstacles::movesBodies() const {
+  return impl_->implicitCoupling;
 }
 
 void BulletObstacles::applyMoves() {

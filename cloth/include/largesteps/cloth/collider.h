@@ -67,6 +67,9 @@ class ObstacleCollider {
   virtual void moveBody(int obstacle, const Vector3& displacement, double stepSize) {
     (void)obstacle, (void)displacement, (void)stepSize;
   }
+  // Whether moveBody moves the bodies; if not, the strain limiter holds their contacts still
+  // along the normal, as it does on a body the cloth does not push.
+  virtual bool movesBodies() const { return false; }
 };
 
 // Candidate pairs of triangles for cloth-cloth contact from a hierarchy over the cloth's

@@ -120,6 +120,8 @@ class BulletObstacles final : public cloth::ObstacleCollider {
   // with the sum of the impulses and what the implicit update added to them.
   void endStep(double time) override;
   void moveBody(int obstacle, const cloth::Vector3& displacement, double stepSize) override;
+  // With the implicit coupling only: the explicit scheme stays as it was, for comparisons.
+  bool movesBodies() const override;
   // Moves the pushed bodies by what the cloth's strain limiter moved them in the frame
   // (moveBody); the owner calls it at the frame's end, before stepping the bodies.
   void applyMoves();
