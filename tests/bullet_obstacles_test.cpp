@@ -1081,6 +1081,49 @@ TEST_CASE("a pushed body takes the cloth's impulses implicitly, with the cloth's
   }
 }
 
+TEST_CASE("a pushed body follows the strain limiter's move of its contacts, in the cloth's view "
+          "and in Bullet's at the frame's end",
+          "[bullet][coupling]") {
+  // A 50 kg box at rest, moved 3 mm up over a step of 1/30 s (ObstacleCollider::moveBody): the
+  // cloth's next steps see it 3 mm higher and rising at 9 cm/s; Bullet gets that velocity as
+  // an impulse and the move itself from applyMoves. A still box, and the explicit scheme (the
+  // comparison, which the limiter does not move), stay where they are.
+  const double mass = 50.0, h = 1.0 / 30.0;
+  const Vector3 move(0.0, 0.003, 0.0);  // m
+  for (const int kind : {0, 1, 2}) {  // pushed and implicit, still, pushed but explicit
+    INFO((kind == 0 ? "pushed" : kind == 1 ? "still" : "explicit"));
+    TestWorld world;
+    const Vector3 start(0.2, 1.0, -0.1);
+    btRigidBody* body = world.add(std::make_unique<btBoxShape>(btVector3(0.1f, 0.05f, 0.1f)),
+                                  pose(Vector3(0.0, 1.0, 0.0), 0.0, start),
+                                  kind == 1 ? 0.0 : mass);
+    BulletObstacles obstacles(world.world);
+    const int index = obstacles.add(body, {0.01, true});
+    obstacles.setImplicitCoupling(kind != 2);
+    obstacles.beginFrame(0.0);
+    CHECK(obstacles.movesBodies() == (kind != 2));
+    obstacles.endStep(h);  // a step with no impulse
+    obstacles.moveBody(index, move, h);
+    const bool follows = kind == 0;
+    // Bullet gets the move's m v (its own gravity it applies itself).
+    const Vector3 expected = follows ? Vector3(mass * move / h) : Vector3::Zero();
+    CHECK((obstacles.gatheredImpulse(index) - expected).norm() < 1e-6);
+    // Where the cloth's next step sees it (Bullet's float pose at the start), and how fast it
+    // goes: the step's gravity (the explicit scheme's predicted mean, 1.5 times it) plus v.
+    const Vector3 atStep = fromBullet(obstacles.transformAt(index, h).getOrigin());
+    const Vector3 later = fromBullet(obstacles.transformAt(index, 2.0 * h).getOrigin());
+    const Vector3 rate = (later - atStep) / h;
+    const double gravitySteps = kind == 0 ? 1.0 : kind == 2 ? 1.5 : 0.0;
+    const Vector3 fall = gravitySteps * h * fromBullet(body->getGravity());
+    CHECK((atStep - (start + (follows ? move : Vector3::Zero()))).norm() < 1e-6);
+    CHECK((rate - (fall + (follows ? Vector3(move / h) : Vector3::Zero()))).norm() < 1e-5);
+    // Bullet's body is moved at the frame's end, before it steps.
+    obstacles.applyMoves();
+    const Vector3 bullet = fromBullet(body->getCenterOfMassTransform().getOrigin());
+    CHECK((bullet - (start + (follows ? move : Vector3::Zero()))).norm() < 1e-6);
+  }
+}
+
 TEST_CASE("a corner of a box the cloth pushes holds the triangle lying over it; a still box's "
           "does not",
           "[bullet][coupling]") {
