@@ -88,13 +88,19 @@ void AdaptiveStepper::limitStrain(const StepInputs& attempt,
     return;
   StageTimer timer(step.msLimit);
   // The contact stage puts the contacts' constraints after the user's (contact_stage.h).
+  // The attempt's moves, for the bodies that follow their contacts (ContactStage::accept);
+  // gathered only where a contact lies on such a body.
+  Vector* moves = nullptr;
+  if (attempt.contactsMoveBodies != nullptr) {
+    if (!limiterMovesGathered_)
+      limiterMoves_.setZero(candidate_.positions.size());
+    limiterMovesGathered_ = true;
+    moves = &limiterMoves_;
+  }
   const StrainLimitResult result = limiter_.apply(
       attempt.asset, attempt.masses, constraints, userConstraints, attempt.contactsMoveBodies,
       attempt.strainBounds, settings.strainLimiting, attempt.forces.stretch.restU,
-      attempt.forces.stretch.restV, h, candidate_);
-  // The attempt's moves, for the bodies that follow their contacts (ContactStage::accept).
-  if (limiter_.moves().size() == limiterMoves_.size())
-    limiterMoves_ += limiter_.moves();
+      attempt.forces.stretch.restV, h, candidate_, moves);
   step.strainBeforeLimit = std::max(step.strainBeforeLimit, result.strainBefore);
   step.limitSweeps = result.sweeps;
   step.strainLimited = result.sweeps > 0 && !result.reverted;
@@ -184,7 +190,7 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
     if (contactRound > 0)
       h = attemptSize;
     StepProfile step;
-    limiterMoves_.setZero(state.positions.size());
+    limiterMovesGathered_ = false;
     attemptSolver_ = inputs.solver;
     // The budget trades nothing while the cloth is within reach of a body it pushes: that
     // coupling is explicit, once a step, and its accurate solves and small steps are what keep
@@ -338,7 +344,8 @@ void AdaptiveStepper::coverFrame(Integrator& integrator, const StepInputs& input
       step.verdict = StepVerdict::AcceptedAtFloor;
     if (contacts != nullptr) {
       StageTimer timer(step.msCollide);
-      contacts->accept(inputs, *contactSettings, state, candidate_, h, limiterMoves_);
+      contacts->accept(inputs, *contactSettings, state, candidate_, h,
+                       limiterMovesGathered_ ? &limiterMoves_ : nullptr);
     }
     frame.add(step);
     contactRound = 0;

@@ -249,13 +249,16 @@ StepInputs ContactStage::inputsFor(const StepInputs& inputs, const ContactSettin
   terms_.friction = &friction_;
   terms_.constraintImpulse = &impulse_;
   terms_.system = nullptr;  // the integrator's, once it has solved
+  // Where the cloth pushes a body that follows the limiter (by a contact or an obstacle
+  // spring), which contacts the limiter moves like free particles.
+  const bool follows = pushesBodies_ && obstacles_ != nullptr && obstacles_->movesBodies();
   movesBody_.clear();
-  const bool follows = obstacles_ != nullptr && obstacles_->movesBodies();
   for (const ObstacleContact& contact : contacts_)
     movesBody_.push_back(follows && contact.pushesObstacle ? 1 : 0);
   return StepInputs{inputs.asset,    inputs.forces,  inputs.masses,  inputs.externalForce,
                     stepConstraints_, correction_,   inputs.solver,  inputs.threads,
-                    &terms_,         inputs.air,     inputs.strainBounds, &movesBody_};
+                    &terms_,         inputs.air,     inputs.strainBounds,
+                    follows ? &movesBody_ : nullptr};
 }
 
 ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
@@ -369,7 +372,7 @@ int ContactStage::holdInside(ClothState& candidate, std::vector<ParticleConstrai
 
 void ContactStage::accept(const StepInputs& inputs, const ContactSettings& settings,
                           const ClothState& start, const ClothState& candidate, double stepSize,
-                          const Vector& limiterMoves) {
+                          const Vector* limiterMoves) {
   const double h = stepSize;
   for (Index p : unreleased_)
     released_[p] = 0;
@@ -457,8 +460,8 @@ void ContactStage::accept(const StepInputs& inputs, const ContactSettings& setti
   }
   if (obstacles_ != nullptr) {
     obstacles_->endStep(candidate.time);
-    if (pushesBodies_ && limiterMoves.size() == candidate.positions.size())
-      moveBodiesWithLimiter(limiterMoves, h);
+    if (pushesBodies_ && limiterMoves != nullptr)
+      moveBodiesWithLimiter(*limiterMoves, h);
   }
   sideReference_ = start.positions;
 }

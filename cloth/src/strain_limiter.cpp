@@ -37,9 +37,9 @@ StrainLimitResult StrainLimiter::apply(const ClothAsset& asset, const std::vecto
                                        const std::vector<char>* freeContacts,
                                        const StrainBounds& bounds,
                                        const StrainLimitSettings& settings, double restU,
-                                       double restV, double stepSize, ClothState& candidate) {
+                                       double restV, double stepSize, ClothState& candidate,
+                                       Vector* moves) {
   StrainLimitResult result;
-  moves_.resize(0);
   if (!bounds.active())
     return result;
   const auto& triangles = asset.triangles();
@@ -178,9 +178,10 @@ StrainLimitResult StrainLimiter::apply(const ClothAsset& asset, const std::vecto
   }
   // The velocities take the same displacement over the step, so x1 = x0 + h v1 + y still holds.
   const double inverseStep = 1.0 / stepSize;
-  moves_ = x - before_;
   for (Index i = 0; i < n; ++i) {
-    const Vector3 move = particle(moves_, i);
+    const Vector3 move = particle(x, i) - particle(before_, i);
+    if (moves != nullptr)
+      particle(*moves, i) += move;
     result.largestMove = std::max(result.largestMove, move.norm());
     particle(candidate.velocities, i) += inverseStep * move;
   }

@@ -109,7 +109,10 @@ class AdaptiveStepper {
   Vector corrected_;                  // x0 + y of the attempt
   StretchMeasure correctedStretch_;   // its stretch, what a step with contact is measured from
   StrainLimiter limiter_;
-  Vector limiterMoves_;               // what the limiter moved each particle by in the attempt
+  // What the limiter moved each particle by in the attempt, gathered where it moved contacts
+  // on a body the cloth pushes (StepInputs::contactsMoveBodies).
+  Vector limiterMoves_;
+  bool limiterMovesGathered_ = false;
   PcgSettings attemptSolver_;         // the solver settings with the budget's allowance
   std::vector<ParticleConstraint> held_;  // the attempt's constraints and those holdInside adds
 };

@@ -86,10 +86,11 @@ class ContactStage {
     forced_.clear();
     heldInside_.clear();
   }
-  // `limiterMoves` (3n, m): what the strain limiter moved each particle by in this step; a
-  // pushed body follows the moves its contacts made into it (StepInputs::contactsMoveBodies).
+  // `limiterMoves` (3n, m; null: none): what the strain limiter moved each particle by in this
+  // step; a pushed body follows the moves its contacts made into it
+  // (StepInputs::contactsMoveBodies).
   void accept(const StepInputs& inputs, const ContactSettings& settings, const ClothState& start,
-              const ClothState& candidate, double stepSize, const Vector& limiterMoves);
+              const ClothState& candidate, double stepSize, const Vector* limiterMoves);
 
   // What the stage remembers from one step to the next (cloth_snapshot.h), and setting it
   // back; the caller has checked the sizes (checkSnapshot). An empty memory makes the stage

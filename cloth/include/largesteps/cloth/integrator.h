@@ -41,7 +41,7 @@ struct StepInputs {
   StrainBounds strainBounds;
   // Per contact constraint (those after the user's): 1 where the contact lies on a body the
   // cloth pushes. The strain limiter may move such a particle along the contact's normal, and
-  // the body follows it (contact_stage.h); null: none.
+  // the body follows it (contact_stage.h); null where the cloth pushes no body that follows.
   const std::vector<char>* contactsMoveBodies = nullptr;
 };
 

@@ -92,14 +92,14 @@ class StrainLimiter {
   // condition.
   // `freeContacts` (null: none): per contact constraint, 1 where the contact lies on a body
   // the cloth pushes, whose particle the limiter moves like a free one (the body follows it,
-  // ContactStage::accept). What the limiter moved each particle by is `moves()` after it.
+  // ContactStage::accept). `moves` (null: not wanted; else 3n): what it moved each particle by
+  // (m) is added to it.
   StrainLimitResult apply(const ClothAsset& asset, const std::vector<double>& masses,
                           const std::vector<ParticleConstraint>& constraints,
                           std::size_t firstContact, const std::vector<char>* freeContacts,
                           const StrainBounds& bounds, const StrainLimitSettings& settings,
-                          double restU, double restV, double stepSize, ClothState& candidate);
-  // The last apply's move of each particle (m, 3n); empty when it moved none.
-  const Vector& moves() const { return moves_; }
+                          double restU, double restV, double stepSize, ClothState& candidate,
+                          Vector* moves = nullptr);
 
  private:
   void keepAngularMomentum(const std::vector<double>& masses, double stepSize,
@@ -112,7 +112,6 @@ class StrainLimiter {
   // Particles moved in this sweep and the last: only their triangles are visited again.
   std::vector<char> moved_, movedBefore_;
   Vector before_;
-  Vector moves_;
 };
 
 }  // namespace largesteps::cloth
