@@ -6,7 +6,9 @@ function(largesteps_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain largesteps_test_support
                         largesteps_warnings)
-  catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  # --warn NoTests: a test whose name ctest cannot pass back whole (a ";" splits it into a
+  # CMake list) matches nothing and would pass without running; with it, it fails.
+  catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} EXTRA_ARGS --warn NoTests)
 endfunction()
 
 add_library(largesteps_test_support INTERFACE)

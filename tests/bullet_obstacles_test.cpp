@@ -1124,7 +1124,7 @@ TEST_CASE("a pushed body follows the strain limiter's move of its contacts, in t
   }
 }
 
-TEST_CASE("a corner of a box the cloth pushes holds the triangle lying over it; a still box's "
+TEST_CASE("a corner of a box the cloth pushes holds the triangle lying over it, a still box's "
           "does not",
           "[bullet][coupling]") {
   // A triangle 1 cm over a box's corner, across the diagonal, its three particles 20 cm out and

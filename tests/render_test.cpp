@@ -197,7 +197,7 @@ TEST_CASE("The front and the back of a cloth show their own colours", "[render]"
   CHECK(light[0] > dark[0] + 20);
 }
 
-TEST_CASE("Bodies of a world appear where they project; the ground plane is not a body",
+TEST_CASE("Bodies of a world appear where they project, and the ground plane is not a body",
           "[render]") {
   engine::PhysicsWorld world;
   world.addBody(engine::BodyDescription::staticGround("ground"));
