@@ -387,6 +387,44 @@ TEST_CASE("the output does not depend on the order, repeats or orientation of th
   }
 }
 
+TEST_CASE("springs at a step's end from the step's swept candidates are those of the end's own",
+          "[self_contact]") {
+  // The contact stage finds the springs after an accepted step from the pairs its crossing
+  // check gathered over the step (boxes swept from start to end, grown by half the thickness):
+  // a superset of the end's own candidates, which must give the same springs, bit for bit.
+  const int resolution = 12;
+  const double cell = 0.02;
+  const TriangleMesh mesh =
+      makeGridSheet(resolution, cell * (resolution - 1), cell * (resolution - 1), Vector3::Zero(),
+                    Vector3::UnitZ());
+  const auto asset = ClothAsset::fromMesh(mesh);
+  const double crease = 5.5 * cell;
+  Vector start = flatten(mesh.positions), end = start;
+  for (Index i = 0; i < asset->particleCount(); ++i) {
+    const double u = mesh.positions[i].x();
+    if (u > crease + 1e-9) {
+      // The upper layer comes down from 2 cm to 3 mm over the step and slides 1 cm.
+      particle(start, i) = Vector3(2.0 * crease - u, 0.02, mesh.positions[i].z());
+      particle(end, i) = Vector3(2.0 * crease - u + 0.01, 0.003, mesh.positions[i].z());
+    }
+  }
+  const Pairs swept = withoutShared(*asset, candidatePairs(*asset, {&start, &end}, kThickness));
+  const Pairs own = withoutShared(*asset, candidatePairs(*asset, {&end}, kThickness));
+  REQUIRE(swept.size() > own.size());
+  SelfContact contact;
+  std::vector<ContactSpring> fromSwept, fromOwn;
+  contact.findSprings(*asset, swept, end, start, kThickness, fromSwept);
+  contact.findSprings(*asset, own, end, start, kThickness, fromOwn);
+  REQUIRE(!fromOwn.empty());
+  CHECK(sameSprings(fromSwept, fromOwn));
+  // The growth is what makes it a superset: swept with the crossing test's 1e-6 m only, the
+  // layers' pairs 3 mm apart at the end are missing.
+  const Pairs tight = withoutShared(*asset, candidatePairs(*asset, {&start, &end}, 2e-6));
+  std::vector<ContactSpring> fromTight;
+  contact.findSprings(*asset, tight, end, start, kThickness, fromTight);
+  CHECK(fromTight.size() < fromOwn.size());
+}
+
 TEST_CASE("a vertex exactly on a triangle takes the normal of the side it came from",
           "[self_contact]") {
   // One triangle in y = 0 and a second, separate triangle with a corner on the first's face.

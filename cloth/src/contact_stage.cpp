@@ -103,8 +103,15 @@ void ContactStage::detect(const StepInputs& inputs, const ContactSettings& setti
   selfSprings_.clear();
   if (settings.selfContact && hierarchy_ != nullptr) {
     // Boxes grown by half the thickness each pair whenever their triangles may be closer than
-    // the thickness.
-    hierarchy_->proximityPairs(state.positions, 0.5 * settings.thickness, trianglePairs_);
+    // the thickness. After an accepted step the state is the candidate the last crossing check
+    // swept to, whose pairs were gathered with the same growth around boxes that hold the
+    // state's: they are a superset, which findSprings filters by the exact boxes to the same
+    // springs, so one query of the tree serves both.
+    const bool swept = sweptPairsEnd_.size() == state.positions.size() &&
+                       sweptPairsMargin_ >= 0.5 * settings.thickness &&
+                       (sweptPairsEnd_.array() == state.positions.array()).all();
+    if (!swept)
+      hierarchy_->proximityPairs(state.positions, 0.5 * settings.thickness, trianglePairs_);
     selfContact_.findSprings(inputs.asset, trianglePairs_, state.positions, sideReference_,
                              settings.thickness, selfSprings_);
   }
@@ -314,8 +321,12 @@ ContactStage::Outcome ContactStage::check(const StepInputs& inputs,
       outcome = Outcome::Crossing;
   }
   if (settings.selfContact && hierarchy_ != nullptr) {
-    // The continuous test counts touching within its tolerance (1e-6 m) as crossing.
-    hierarchy_->sweptPairs(start.positions, candidate.positions, 1e-6, trianglePairs_);
+    // The continuous test counts touching within its tolerance (1e-6 m) as crossing; the boxes
+    // are grown by half the thickness so that the next detect can take these pairs (above).
+    sweptPairsMargin_ = std::max(1e-6, 0.5 * settings.thickness);
+    hierarchy_->sweptPairs(start.positions, candidate.positions, sweptPairsMargin_,
+                           trianglePairs_);
+    sweptPairsEnd_ = candidate.positions;
     if (selfContact_.findCrossings(inputs.asset, trianglePairs_, start.positions,
                                    candidate.positions, settings.thickness,
                                    crossingSprings_) > 0)

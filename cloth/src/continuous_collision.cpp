@@ -185,24 +185,33 @@ class CoplanarSearch {
 double earliestCrossing(const LinearMotion& motion, double tolerance, bool edgeEdge,
                         const Vector3& p, const Vector3& dp, const Vector3& u, const Vector3& du,
                         const Vector3& w, const Vector3& dw, int firstElement) {
+  // The largest relative move of a particle of one element against one of the other over the
+  // step, m. Every point of one element moves against every point of the other by at most this
+  // (they are convex combinations), so the pair's distance falls by at most `speed` t by t.
+  double speed = 0.0;
+  for (int i = 0; i < firstElement; ++i) {
+    for (int j = firstElement; j < 4; ++j) {
+      const auto si = static_cast<std::size_t>(i), sj = static_cast<std::size_t>(j);
+      speed = std::max(
+          speed, ((motion.end[si] - motion.start[si]) - (motion.end[sj] - motion.start[sj])).norm());
+    }
+  }
+  // A pair that starts farther apart than its relative move plus the tolerance cannot touch:
+  // one distance instead of the cubic's roots and a distance at each. Most candidates of a cloth
+  // (neighbours a cell apart, moving together) end here. The slack (m) is far above the
+  // distance's round-off.
+  constexpr double kSlack = 1e-12;
+  if (pairDistance(motion, 0.0, edgeEdge) > tolerance + speed + kSlack)
+    return -1.0;
+
   const Cubic cubic = tripleProductCubic(p, dp, u, du, w, dw);
   const double scale = std::max({p.cwiseAbs().maxCoeff(), u.cwiseAbs().maxCoeff(),
                                  w.cwiseAbs().maxCoeff(), (p + dp).cwiseAbs().maxCoeff(),
                                  (u + du).cwiseAbs().maxCoeff(), (w + dw).cwiseAbs().maxCoeff()});
   const double largest =
       std::max({std::abs(cubic.a), std::abs(cubic.b), std::abs(cubic.c), std::abs(cubic.d)});
-  if (largest <= kCoplanarFraction * scale * scale * scale) {
-    double speed = 0.0;
-    for (int i = 0; i < firstElement; ++i) {
-      for (int j = firstElement; j < 4; ++j) {
-        const auto si = static_cast<std::size_t>(i), sj = static_cast<std::size_t>(j);
-        speed = std::max(
-            speed,
-            ((motion.end[si] - motion.start[si]) - (motion.end[sj] - motion.start[sj])).norm());
-      }
-    }
+  if (largest <= kCoplanarFraction * scale * scale * scale)
     return CoplanarSearch(motion, tolerance, edgeEdge, speed).earliest();
-  }
 
   // Coplanar instants, then the cubic's critical points where the pair is within the tolerance
   // of coplanar (a near-double root: the element grazes the other's plane or line and turns

@@ -20,23 +20,21 @@ constexpr double kSmallestDirectionDistance = 1e-9;
 // across a small triangle, a seam) and are never paired.
 constexpr double kRestSeparationFactor = 1.5;
 
-// An axis-aligned box, m. Plain doubles: this is the inner loop over every candidate.
-struct Box {
-  double lower[3], upper[3];
+using Box = SelfContact::Box;
 
-  void add(const Box& other) {
-    for (int k = 0; k < 3; ++k) {
-      lower[k] = std::min(lower[k], other.lower[k]);
-      upper[k] = std::max(upper[k], other.upper[k]);
-    }
+void addBox(Box& box, const Box& other) {
+  for (int k = 0; k < 3; ++k) {
+    box.lower[k] = std::min(box.lower[k], other.lower[k]);
+    box.upper[k] = std::max(box.upper[k], other.upper[k]);
   }
-  bool overlaps(const Box& other, double margin) const {
-    bool result = true;
-    for (int k = 0; k < 3; ++k)
-      result &= (lower[k] <= other.upper[k] + margin) & (other.lower[k] <= upper[k] + margin);
-    return result;
-  }
-};
+}
+
+bool boxesOverlap(const Box& a, const Box& b, double margin) {
+  bool result = true;
+  for (int k = 0; k < 3; ++k)
+    result &= (a.lower[k] <= b.upper[k] + margin) & (b.lower[k] <= a.upper[k] + margin);
+  return result;
+}
 
 // The box of one particle: its position, or its straight path from `start` to `end`.
 Box particleBox(const Vector& start, const Vector* end, Index i) {
@@ -50,6 +48,24 @@ Box particleBox(const Vector& start, const Vector* end, Index i) {
     }
   }
   return box;
+}
+
+// The boxes of every particle and of every triangle (the union of its corners').
+template <class Topology>
+void makeBoxes(const std::vector<Topology>& topology, const Vector& start, const Vector* end,
+               std::vector<Box>& particleBoxes, std::vector<Box>& triangleBoxes) {
+  const auto particleCount = static_cast<Index>(start.size() / 3);
+  particleBoxes.resize(static_cast<std::size_t>(particleCount));
+  for (Index i = 0; i < particleCount; ++i)
+    particleBoxes[static_cast<std::size_t>(i)] = particleBox(start, end, i);
+  triangleBoxes.resize(topology.size());
+  for (std::size_t t = 0; t < topology.size(); ++t) {
+    const std::array<Index, 3>& corners = topology[t].corners;
+    Box box = particleBoxes[static_cast<std::size_t>(corners[0])];
+    addBox(box, particleBoxes[static_cast<std::size_t>(corners[1])]);
+    addBox(box, particleBoxes[static_cast<std::size_t>(corners[2])]);
+    triangleBoxes[t] = box;
+  }
 }
 
 bool sharesParticle(const std::array<Index, 3>& triangle, Index i) {
@@ -98,8 +114,9 @@ template <class Topology, class KeepVertexTriangle, class KeepEdgeEdge>
 void collectPairs(const std::vector<Topology>& topology,
                   const std::vector<std::pair<Index, Index>>& hiddenVertexTriangle,
                   const std::vector<std::array<Index, 4>>& hiddenEdgeEdge,
-                  const std::vector<std::pair<Index, Index>>& triangles, const Vector& start,
-                  const Vector* end, double margin, const KeepVertexTriangle& keepVertexTriangle,
+                  const std::vector<std::pair<Index, Index>>& triangles,
+                  const std::vector<Box>& particleBoxes, const std::vector<Box>& triangleBoxes,
+                  double margin, const KeepVertexTriangle& keepVertexTriangle,
                   const KeepEdgeEdge& keepEdgeEdge,
                   std::vector<std::pair<Index, Index>>& vertexTriangle,
                   std::vector<std::array<Index, 4>>& edgeEdge) {
@@ -118,17 +135,13 @@ void collectPairs(const std::vector<Topology>& topology,
   for (const auto& [first, second] : triangles) {
     const std::array<Index, 2> indices = {first, second};
     const std::array<const Topology*, 2> sides = {&at(first), &at(second)};
-    std::array<std::array<Box, 3>, 2> cornerBoxes;
-    std::array<Box, 2> triangleBoxes;
-    for (std::size_t side = 0; side < 2; ++side) {
-      for (std::size_t k = 0; k < 3; ++k)
-        cornerBoxes[side][k] = particleBox(start, end, sides[side]->corners[k]);
-      triangleBoxes[side] = cornerBoxes[side][0];
-      triangleBoxes[side].add(cornerBoxes[side][1]);
-      triangleBoxes[side].add(cornerBoxes[side][2]);
-    }
-    if (!triangleBoxes[0].overlaps(triangleBoxes[1], margin))
+    const std::array<const Box*, 2> pairBoxes = {&triangleBoxes[static_cast<std::size_t>(first)],
+                                                 &triangleBoxes[static_cast<std::size_t>(second)]};
+    if (!boxesOverlap(*pairBoxes[0], *pairBoxes[1], margin))
       continue;
+    const auto cornerBox = [&](std::size_t side, std::size_t k) -> const Box& {
+      return particleBoxes[static_cast<std::size_t>(sides[side]->corners[k])];
+    };
     // A hierarchy never pairs triangles that share a particle; other callers may.
     const bool adjacent = (sides[0]->particleMask & sides[1]->particleMask) != 0 &&
                           trianglesShareParticle(sides[0]->corners, sides[1]->corners);
@@ -142,7 +155,7 @@ void collectPairs(const std::vector<Topology>& topology,
         const Index owner = sides[side]->cornerOwner[k];
         if (owner != indices[side] && !ownersShare(owner, indices[other]))
           continue;
-        if (!cornerBoxes[side][k].overlaps(triangleBoxes[other], margin))
+        if (!boxesOverlap(cornerBox(side, k), *pairBoxes[other], margin))
           continue;
         if (keepVertexTriangle(vertex, otherCorners))
           vertexTriangle.emplace_back(vertex, indices[other]);
@@ -152,8 +165,8 @@ void collectPairs(const std::vector<Topology>& topology,
       const Index a0 = sides[0]->corners[kEdgeCorners[i][0]],
                   a1 = sides[0]->corners[kEdgeCorners[i][1]];
       const Index ownerA = sides[0]->edgeOwner[i];
-      Box edgeBoxA = cornerBoxes[0][kEdgeCorners[i][0]];
-      edgeBoxA.add(cornerBoxes[0][kEdgeCorners[i][1]]);
+      Box edgeBoxA = cornerBox(0, kEdgeCorners[i][0]);
+      addBox(edgeBoxA, cornerBox(0, kEdgeCorners[i][1]));
       for (std::size_t j = 0; j < 3; ++j) {
         const Index ownerB = sides[1]->edgeOwner[j];
         if ((ownerA != first || ownerB != second) && !ownersShare(ownerA, ownerB))
@@ -162,9 +175,9 @@ void collectPairs(const std::vector<Topology>& topology,
                     b1 = sides[1]->corners[kEdgeCorners[j][1]];
         if (adjacent && (a0 == b0 || a0 == b1 || a1 == b0 || a1 == b1))
           continue;
-        Box edgeBoxB = cornerBoxes[1][kEdgeCorners[j][0]];
-        edgeBoxB.add(cornerBoxes[1][kEdgeCorners[j][1]]);
-        if (!edgeBoxA.overlaps(edgeBoxB, margin))
+        Box edgeBoxB = cornerBox(1, kEdgeCorners[j][0]);
+        addBox(edgeBoxB, cornerBox(1, kEdgeCorners[j][1]));
+        if (!boxesOverlap(edgeBoxA, edgeBoxB, margin))
           continue;
         std::array<Index, 2> edgeA = {std::min(a0, a1), std::max(a0, a1)};
         std::array<Index, 2> edgeB = {std::min(b0, b1), std::max(b0, b1)};
@@ -177,20 +190,19 @@ void collectPairs(const std::vector<Topology>& topology,
     }
   }
   // The pairs no candidate can hold (findHiddenPairs).
+  const auto boxOf = [&particleBoxes](Index i) -> const Box& {
+    return particleBoxes[static_cast<std::size_t>(i)];
+  };
   for (const auto& [vertex, triangle] : hiddenVertexTriangle) {
-    const std::array<Index, 3>& corners = at(triangle).corners;
-    Box box = particleBox(start, end, corners[0]);
-    box.add(particleBox(start, end, corners[1]));
-    box.add(particleBox(start, end, corners[2]));
-    if (particleBox(start, end, vertex).overlaps(box, margin) &&
-        keepVertexTriangle(vertex, corners))
+    if (boxesOverlap(boxOf(vertex), triangleBoxes[static_cast<std::size_t>(triangle)], margin) &&
+        keepVertexTriangle(vertex, at(triangle).corners))
       vertexTriangle.emplace_back(vertex, triangle);
   }
   for (const std::array<Index, 4>& key : hiddenEdgeEdge) {
-    Box first = particleBox(start, end, key[0]), second = particleBox(start, end, key[2]);
-    first.add(particleBox(start, end, key[1]));
-    second.add(particleBox(start, end, key[3]));
-    if (first.overlaps(second, margin) && keepEdgeEdge(key))
+    Box first = boxOf(key[0]), second = boxOf(key[2]);
+    addBox(first, boxOf(key[1]));
+    addBox(second, boxOf(key[3]));
+    if (boxesOverlap(first, second, margin) && keepEdgeEdge(key))
       edgeEdge.push_back(key);
   }
   std::sort(vertexTriangle.begin(), vertexTriangle.end());
@@ -482,8 +494,10 @@ void SelfContact::findSprings(const ClothAsset& asset,
     return near.distance < thickness && isInterior(near);
   };
   updateTopology(asset);
-  collectPairs(topology_, hiddenVertexTriangle_, hiddenEdgeEdge_, triangles, positions, nullptr,
-               thickness, vertexTriangleClose, edgeEdgeClose, vertexTriangle_, edgeEdge_);
+  makeBoxes(topology_, positions, nullptr, particleBoxes_, triangleBoxes_);
+  collectPairs(topology_, hiddenVertexTriangle_, hiddenEdgeEdge_, triangles, particleBoxes_,
+               triangleBoxes_, thickness, vertexTriangleClose, edgeEdgeClose, vertexTriangle_,
+               edgeEdge_);
   const double separation = kRestSeparationFactor * thickness;
 
   for (const auto& [vertex, triangleIndex] : vertexTriangle_) {
@@ -559,9 +573,10 @@ int SelfContact::findCrossings(const ClothAsset& asset,
     return edgeEdgeCrossing(motionOf(edges), kCrossingTolerance) >= 0.0;
   };
   updateTopology(asset);
-  collectPairs(topology_, hiddenVertexTriangle_, hiddenEdgeEdge_, triangles, start, &end,
-               kCrossingTolerance, vertexTriangleCrosses, edgeEdgeCrosses, vertexTriangle_,
-               edgeEdge_);
+  makeBoxes(topology_, start, &end, particleBoxes_, triangleBoxes_);
+  collectPairs(topology_, hiddenVertexTriangle_, hiddenEdgeEdge_, triangles, particleBoxes_,
+               triangleBoxes_, kCrossingTolerance, vertexTriangleCrosses, edgeEdgeCrosses,
+               vertexTriangle_, edgeEdge_);
   const double separation = kRestSeparationFactor * thickness;
   int count = 0;
 

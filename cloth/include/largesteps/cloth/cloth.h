@@ -63,7 +63,7 @@ class Cloth {
   void setObstacles(ObstacleCollider* obstacles) { contacts_.setObstacles(obstacles); }
   // The hierarchy cloth-cloth contact uses; contact.selfContact switches it on and off.
   void setTriangleHierarchy(std::unique_ptr<TriangleHierarchy> hierarchy) {
-    contacts_.setHierarchy(std::move(hierarchy));
+    contacts_.setHierarchy(std::move(hierarchy), *asset_);
   }
   bool hasTriangleHierarchy() const { return contacts_.hasHierarchy(); }
   ContactSettings& contactSettings() { return settings_.contact; }

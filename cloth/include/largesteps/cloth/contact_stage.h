@@ -46,8 +46,12 @@ class ContactStage {
 
   void setObstacles(ObstacleCollider* obstacles) { obstacles_ = obstacles; }
   ObstacleCollider* obstacles() const { return obstacles_; }
-  void setHierarchy(std::unique_ptr<TriangleHierarchy> hierarchy) {
+  // Also builds the narrow phase's per-asset tables here, not in the first frame (about 20 ms
+  // at 64x64).
+  void setHierarchy(std::unique_ptr<TriangleHierarchy> hierarchy, const ClothAsset& asset) {
     hierarchy_ = std::move(hierarchy);
+    sweptPairsEnd_.resize(0);  // the pairs were the old tree's
+    selfContact_.prepare(asset);
   }
   bool hasHierarchy() const { return hierarchy_ != nullptr; }
   bool active(const ContactSettings& settings) const {
@@ -133,6 +137,10 @@ class ContactStage {
   std::vector<ObstacleContact> detected_;  // after the release rule
   std::vector<ContactSpring> edgeSprings_, selfSprings_;
   std::vector<std::pair<Index, Index>> trianglePairs_;
+  // The end positions and box growth (m) of the last swept query, whose pairs trianglePairs_
+  // holds until the next query (detect takes them when the state is that end).
+  Vector sweptPairsEnd_;
+  double sweptPairsMargin_ = 0.0;
   std::vector<Index> releasedList_, lastContacts_, previousContacts_;
   int deferred_ = 0;
   std::vector<Index> unreleased_;  // released particles check() saw come back, held from next step

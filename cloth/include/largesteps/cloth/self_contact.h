@@ -33,6 +33,13 @@ namespace largesteps::cloth {
 
 class SelfContact {
  public:
+  // An axis-aligned box, m: of a particle's position or straight path, or of a triangle's.
+  // Plain doubles, the inner loop over every candidate reads them.
+  struct Box {
+    double lower[3], upper[3];
+  };
+
+ public:
   // Appends springs (stiff, rest = thickness) for every pair within `thickness` (m) at
   // `positions`: vertex-triangle pairs with weights (1, -b0, -b1, -b2) from the closest point's
   // barycentric coordinates, and edge-edge pairs whose closest points are inside both edges
@@ -41,6 +48,10 @@ class SelfContact {
   // (or first edge); when the pair is closer than 1e-9 m it is the triangle's normal (or the
   // edges' cross product) on the side the pair was on in `sideReference` (the previous accepted
   // positions). The gap is the distance.
+  // Builds the per-asset tables now (both calls build them if the asset changed): O(triangles)
+  // with a star's size squared, so a cloth pays it at construction rather than in a frame.
+  void prepare(const ClothAsset& asset) { updateTopology(asset); }
+
   void findSprings(const ClothAsset& asset, const std::vector<std::pair<Index, Index>>& triangles,
                    const Vector& positions, const Vector& sideReference, double thickness,
                    std::vector<ContactSpring>& springs);
@@ -71,7 +82,10 @@ class SelfContact {
   // Rebuilds topology_ when the asset's triangles change (checked by a hash, O(triangles)).
   void updateTopology(const ClothAsset& asset);
 
-  // Scratch, kept so a step allocates nothing once the contact count is stable.
+  // Scratch, kept so a step allocates nothing once the contact count is stable. The boxes of
+  // every particle and triangle, made once per call, not once per candidate pair (a particle
+  // lies in about 30 of them on a flat sheet).
+  std::vector<Box> particleBoxes_, triangleBoxes_;
   std::vector<std::pair<Index, Index>> vertexTriangle_;
   std::vector<std::array<Index, 4>> edgeEdge_;
   std::uint64_t topologyHash_ = 0;
