@@ -331,7 +331,34 @@ class ScriptedObstacle final : public ObstacleCollider {
   }
   int countPenetrations(const Vector&, double) override { return 0; }
   void addImpulse(int, const Vector3&, const Vector3&) override {}
+  // What prepare was handed (the cloth's set-up for its back end).
+  int prepared = 0;
+  Index preparedParticles = -1;
+  Vector preparedPositions;
+  void prepare(const ClothAsset& asset, const Vector& positions) override {
+    ++prepared;
+    preparedParticles = asset.particleCount();
+    preparedPositions = positions;
+  }
 };
+
+TEST_CASE("a cloth given obstacles lets the back end prepare for it at once, not in a frame",
+          "[contact]") {
+  // The Bullet back end builds the cloth's particle tree in prepare: 8 ms of a 64x64 drape's
+  // first frame otherwise.
+  ClothSettings settings;
+  settings.threads = 1;
+  Cloth cloth(ClothAsset::fromMesh(makeGridSheet(5, 0.3, 0.3, Vector3(0, 1, 0),
+                                                 Vector3::UnitZ())),
+              settings);
+  ScriptedObstacle obstacle;
+  cloth.setObstacles(&obstacle);
+  CHECK(obstacle.prepared == 1);
+  CHECK(obstacle.preparedParticles == cloth.asset().particleCount());
+  CHECK(obstacle.preparedPositions == cloth.state().positions);
+  cloth.setObstacles(nullptr);
+  CHECK(obstacle.prepared == 1);
+}
 
 ObstacleContact inMargin(Index particle, double endDistance, const Vector3& endNormal) {
   ObstacleContact contact;

@@ -63,6 +63,27 @@ void ContactStage::resize(Index particleCount) {
   lastContacts_.clear();
 }
 
+void ContactStage::setHierarchy(std::unique_ptr<TriangleHierarchy> hierarchy,
+                                const ClothAsset& asset, double thickness) {
+  hierarchy_ = std::move(hierarchy);
+  sweptPairsEnd_.resize(0);  // the pairs were the old tree's
+  if (hierarchy_ == nullptr)
+    return;
+  // One query and both narrow phases on the rest shape: the per-asset tables (O(triangles)
+  // times a star's size squared) and the first touch of every scratch list are paid here, by the
+  // cloth's construction. In the first frame they cost 15 ms of a 64x64 sheet's collide stage.
+  selfContact_.prepare(asset);
+  const ParticleVectors& restPositions = asset.restPositions();
+  Vector rest(3 * static_cast<Eigen::Index>(restPositions.size()));
+  for (std::size_t i = 0; i < restPositions.size(); ++i)
+    particle(rest, static_cast<Index>(i)) = restPositions[i];
+  hierarchy_->sweptPairs(rest, rest, std::max(1e-6, 0.5 * thickness), trianglePairs_);
+  selfContact_.findSprings(asset, trianglePairs_, rest, rest, thickness, selfSprings_);
+  selfContact_.findCrossings(asset, trianglePairs_, rest, rest, thickness, crossingSprings_);
+  selfSprings_.clear();
+  crossingSprings_.clear();
+}
+
 void ContactStage::detect(const StepInputs& inputs, const ContactSettings& settings,
                           const ClothState& state) {
   resize(inputs.asset.particleCount());

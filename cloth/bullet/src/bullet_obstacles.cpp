@@ -471,6 +471,10 @@ void BulletObstacles::moveBody(int obstacle, const cloth::Vector3& displacement,
   target.pendingMove += displacement;
 }
 
+void BulletObstacles::prepare(const cloth::ClothAsset& asset, const Vector& positions) {
+  impl_->treeFor(&asset, positions);
+}
+
 bool BulletObstacles::movesBodies() const {
   return impl_->implicitCoupling;
 }

@@ -60,10 +60,14 @@ class Cloth {
 
   // Obstacles the cloth collides with, borrowed (null: none). The owner of the obstacles
   // moves them frame by frame (ObstacleCollider's frame protocol) around advance().
-  void setObstacles(ObstacleCollider* obstacles) { contacts_.setObstacles(obstacles); }
+  void setObstacles(ObstacleCollider* obstacles) {
+    contacts_.setObstacles(obstacles);
+    if (obstacles != nullptr)
+      obstacles->prepare(*asset_, state_.positions);
+  }
   // The hierarchy cloth-cloth contact uses; contact.selfContact switches it on and off.
   void setTriangleHierarchy(std::unique_ptr<TriangleHierarchy> hierarchy) {
-    contacts_.setHierarchy(std::move(hierarchy), *asset_);
+    contacts_.setHierarchy(std::move(hierarchy), *asset_, settings_.contact.thickness);
   }
   bool hasTriangleHierarchy() const { return contacts_.hasHierarchy(); }
   ContactSettings& contactSettings() { return settings_.contact; }

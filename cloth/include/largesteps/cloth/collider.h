@@ -21,6 +21,13 @@ class ObstacleCollider {
  public:
   virtual ~ObstacleCollider() = default;
 
+  // A cloth of `asset` at `positions` (3n) will be stepped against these obstacles: a back end
+  // builds what it keeps per cloth now, at the cloth's set-up, rather than in its first frame.
+  // Nothing by default.
+  virtual void prepare(const ClothAsset& asset, const Vector& positions) {
+    (void)asset, (void)positions;
+  }
+
   // The particles within detectionFactor x thickness of an obstacle at `time` (step start),
   // as contacts, and the cloth edges whose interior is within thickness of an obstacle while
   // both end particles are farther (a box edge between two particles), as obstacle springs.

@@ -46,13 +46,10 @@ class ContactStage {
 
   void setObstacles(ObstacleCollider* obstacles) { obstacles_ = obstacles; }
   ObstacleCollider* obstacles() const { return obstacles_; }
-  // Also builds the narrow phase's per-asset tables here, not in the first frame (about 20 ms
-  // at 64x64).
-  void setHierarchy(std::unique_ptr<TriangleHierarchy> hierarchy, const ClothAsset& asset) {
-    hierarchy_ = std::move(hierarchy);
-    sweptPairsEnd_.resize(0);  // the pairs were the old tree's
-    selfContact_.prepare(asset);
-  }
+  // Also builds the narrow phase's per-asset tables and sizes the queries' scratch on the rest
+  // shape with cloth-cloth contact's `thickness` (m), here rather than in the first frame.
+  void setHierarchy(std::unique_ptr<TriangleHierarchy> hierarchy, const ClothAsset& asset,
+                    double thickness);
   bool hasHierarchy() const { return hierarchy_ != nullptr; }
   bool active(const ContactSettings& settings) const {
     return obstacles_ != nullptr || (settings.selfContact && hierarchy_ != nullptr);

@@ -122,6 +122,8 @@ class BulletObstacles final : public cloth::ObstacleCollider {
   void moveBody(int obstacle, const cloth::Vector3& displacement, double stepSize) override;
   // With the implicit coupling only: the explicit scheme stays as it was, for comparisons.
   bool movesBodies() const override;
+  // Builds the cloth's particle tree (the broad phase's) now.
+  void prepare(const cloth::ClothAsset& asset, const cloth::Vector& positions) override;
   // Moves the pushed bodies by what the cloth's strain limiter moved them in the frame
   // (moveBody); the owner calls it at the frame's end, before stepping the bodies.
   void applyMoves();
