@@ -12,7 +12,8 @@
 // `start` to `end` for findCrossings) are within `thickness` of each other (1e-6 m for
 // findCrossings), as TriangleHierarchy::proximityPairs(positions, thickness / 2) and
 // sweptPairs(start, end, 1e-6) give; extra pairs, pairs sharing a particle and either order of
-// a pair are harmless. Each element pair is tested only in the candidate pair of the triangles
+// a pair are harmless (so the pairs of sweptPairs(start, end, thickness / 2) serve findSprings
+// at `end` too, which is how the contact stage saves a query after each accepted step). Each element pair is tested only in the candidate pair of the triangles
 // that own its elements (so a pair is tested once, not once per triangle around it); element
 // pairs that only lie in triangle pairs sharing a particle (along the mesh's boundary, in a tight
 // crease) are found from the asset's topology, not from the candidates.
