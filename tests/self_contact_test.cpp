@@ -130,6 +130,14 @@ Pairs withoutShared(const ClothAsset& asset, const Pairs& pairs) {
   return result;
 }
 
+// The 12x12 sheet (cell 2 cm) the fold tests fold over itself, flat in the xz-plane at y = 0.
+constexpr double kFoldCell = 0.02;
+TriangleMesh foldSheet() {
+  const int resolution = 12;
+  return makeGridSheet(resolution, kFoldCell * (resolution - 1), kFoldCell * (resolution - 1),
+                       Vector3::Zero(), Vector3::UnitZ());
+}
+
 bool isVertexTriangle(const ContactSpring& spring) {
   return spring.weights[1] <= 0.0;
 }
@@ -281,11 +289,8 @@ TEST_CASE("springs on a sheet folded onto itself match testing every pair", "[se
   // crease runs between two columns, or along column 5, where particles of column 6 lie over
   // column 4: their pairs with the triangles of cells 4-5 share no particle, but the owners do
   // (the narrow phase's fallback path).
-  const int resolution = 12;
-  const double cell = 0.02;
-  const TriangleMesh mesh =
-      makeGridSheet(resolution, cell * (resolution - 1), cell * (resolution - 1), Vector3::Zero(),
-                    Vector3::UnitZ());
+  const double cell = kFoldCell;
+  const TriangleMesh mesh = foldSheet();
   const auto asset = ClothAsset::fromMesh(mesh);
   for (const double crease : {5.5 * cell, 5.0 * cell}) {
     Vector positions = flatten(mesh.positions);
@@ -392,11 +397,8 @@ TEST_CASE("springs at a step's end from the step's swept candidates are those of
   // The contact stage finds the springs after an accepted step from the pairs its crossing
   // check gathered over the step (boxes swept from start to end, grown by half the thickness):
   // a superset of the end's own candidates, which must give the same springs, bit for bit.
-  const int resolution = 12;
-  const double cell = 0.02;
-  const TriangleMesh mesh =
-      makeGridSheet(resolution, cell * (resolution - 1), cell * (resolution - 1), Vector3::Zero(),
-                    Vector3::UnitZ());
+  const double cell = kFoldCell;
+  const TriangleMesh mesh = foldSheet();
   const auto asset = ClothAsset::fromMesh(mesh);
   const double crease = 5.5 * cell;
   Vector start = flatten(mesh.positions), end = start;
