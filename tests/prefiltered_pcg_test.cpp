@@ -251,6 +251,36 @@ TEST_CASE("prefiltered PCG gives the same bits on one thread and on two", "[solv
   CHECK(differing == 0);
 }
 
+TEST_CASE("a prepared solver builds its hierarchy before the first solve, which gives the same bits",
+          "[solver][prefiltered]") {
+  // The cloth prepares its solver at construction (Integrator::prepare), so that the first
+  // frame does not pay for the multigrid hierarchy: the solve that follows must be the one an
+  // unprepared solver gives, bit for bit.
+  const SceneSystem system = hangingSheetSystem(32, 3);
+  const ParticleFilter& filter = system.constraints.filter;
+  const Vector& target = system.constraints.target;
+  PrefilteredPcg prepared, fresh;
+  CHECK(prepared.multigrid().builtFor() == nullptr);
+  prepared.prepare(system.matrix, PcgSettings{}.multigrid);
+  REQUIRE(prepared.multigrid().builtFor() == &system.matrix.pattern());
+  Vector outPrepared = Vector::Zero(target.size()), outFresh = outPrepared;
+  const PcgResult resultPrepared = prepared.solve(system.matrix, system.rightHandSide, filter,
+                                                  target, PcgSettings{}, 1, outPrepared,
+                                                  &system.masses);
+  const PcgResult resultFresh = fresh.solve(system.matrix, system.rightHandSide, filter, target,
+                                            PcgSettings{}, 1, outFresh, &system.masses);
+  CHECK(resultPrepared.iterations == resultFresh.iterations);
+  CHECK((outPrepared.array() != outFresh.array()).count() == 0);
+
+  // And a cloth is constructed so: its implicit integrator's hierarchy is built before a frame.
+  const ClothSettings settings;
+  const Cloth cloth(ClothAsset::fromMesh(makeGridSheet(8, 0.5, 0.5, Vector3::Zero(),
+                                                       Vector3::UnitZ())),
+                    settings);
+  const auto& implicit = dynamic_cast<const ImplicitEuler&>(cloth.integrator());
+  CHECK(implicit.multigridSolver().multigrid().builtFor() == &implicit.lastMatrix().pattern());
+}
+
 TEST_CASE("prefiltered PCG from a warm start reaches the same answer as from a cold start",
           "[solver][prefiltered][warm-start]") {
   for (unsigned seed = 39; seed <= 41; ++seed) {

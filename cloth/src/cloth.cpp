@@ -24,6 +24,8 @@ Cloth::Cloth(std::shared_ptr<const ClothAsset> asset, const ClothSettings& setti
   state_.velocities.setZero(3 * n);
   state_.lastVelocityChange.setZero(3 * n);
   integrator_ = makeIntegrator(settings_.integrator, *asset_);
+  // The solver's hierarchy now: it was 18 ms of a 64x64 sheet's first frame (of 25).
+  integrator_->prepare(settings_.solver);
 }
 
 FrameProfile Cloth::advance(double duration) {

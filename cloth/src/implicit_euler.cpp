@@ -12,6 +12,11 @@ ImplicitEuler::ImplicitEuler(const ClothAsset& asset) : matrix_(asset.pattern())
   targetVelocityChange_.setZero(size);
 }
 
+void ImplicitEuler::prepare(const PcgSettings& solver) {
+  if (solver.preconditioner == Preconditioner::Multigrid)
+    solver_.prepare(matrix_, solver.multigrid);
+}
+
 void ImplicitEuler::step(const StepInputs& inputs, const ClothState& current, double stepSize,
                          ClothState& candidate, StepProfile& profile) {
   const double h = stepSize;

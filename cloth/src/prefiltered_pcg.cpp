@@ -33,21 +33,24 @@ double PrefilteredPcg::productOfPreconditioned() {
   return rho;
 }
 
+void PrefilteredPcg::prepare(const BlockSparseMatrix& matrix, const MultigridSettings& settings) {
+  if (multigrid_.builtFor() == &matrix.pattern() && !multigrid_.levelsDiffer(settings))
+    return;
+  multigrid_.build(matrix.sharedPattern(), settings);
+  const Index n = matrix.rows();
+  for (Vector* vector : {&rightHandSide_, &target_, &residual_, &direction_, &product_,
+                         &preconditioned_, &solution_, &cycleResidual_, &productOfPreconditioned_})
+    vector->setZero(3 * n);
+  masses_.assign(n, 1.0);
+}
+
 PcgResult PrefilteredPcg::solve(const BlockSparseMatrix& matrix, const Vector& rightHandSide,
                                 const ParticleFilter& filter, const Vector& targetVelocityChange,
                                 const PcgSettings& settings, int threads, Vector& velocityChange,
                                 const std::vector<double>* masses) {
   threads_ = std::max(1, threads);
   const Index n = matrix.rows();
-  if (multigrid_.builtFor() != &matrix.pattern() || multigrid_.levelsDiffer(settings.multigrid)) {
-    multigrid_.build(matrix.sharedPattern(), settings.multigrid);
-    for (Vector* vector :
-         {&rightHandSide_, &target_, &residual_, &direction_, &product_, &preconditioned_,
-          &solution_, &cycleResidual_, &productOfPreconditioned_}) {
-      vector->setZero(3 * n);
-    }
-    masses_.assign(n, 1.0);
-  }
+  prepare(matrix, settings.multigrid);
   multigrid_.setCycle(settings.multigrid);
 
   PcgResult result;

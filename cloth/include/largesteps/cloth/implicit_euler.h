@@ -18,12 +18,14 @@ class ImplicitEuler final : public Integrator {
   std::string name() const override { return "implicit"; }
   void step(const StepInputs& inputs, const ClothState& current, double stepSize,
             ClothState& candidate, StepProfile& profile) override;
+  void prepare(const PcgSettings& solver) override;
 
   // The system of the last step, for tests and for the solver comparison in the benchmark.
   const BlockSparseMatrix& lastMatrix() const { return matrix_; }
   const Vector& lastRightHandSide() const { return rightHandSide_; }
   const ParticleFilter& lastFilter() const { return filter_; }
   const Vector& lastTargetVelocityChange() const { return targetVelocityChange_; }
+  const PrefilteredPcg& multigridSolver() const { return solver_; }
 
  private:
   ElementBuffers elements_;

@@ -53,6 +53,10 @@ class Integrator {
   // per-stage times, the solve figures (if any) and solveConverged of `profile`.
   virtual void step(const StepInputs& inputs, const ClothState& current, double stepSize,
                     ClothState& candidate, StepProfile& profile) = 0;
+  // Builds now what the solver keeps from step to step for these settings (the multigrid
+  // hierarchy of the asset's matrix pattern), so that the first step costs what later ones do.
+  // Nothing by default; a step with other settings rebuilds as needed.
+  virtual void prepare(const PcgSettings& solver) { (void)solver; }
 };
 
 enum class IntegratorKind { ImplicitEuler, SymplecticEuler };

@@ -28,6 +28,10 @@ class PrefilteredPcg {
                   const PcgSettings& settings, int threads, Vector& velocityChange,
                   const std::vector<double>* masses = nullptr);
 
+  // Builds the multigrid hierarchy of `matrix`'s pattern and sizes the scratch now (solve does
+  // it on its first call otherwise, and again when the pattern or the levels change).
+  void prepare(const BlockSparseMatrix& matrix, const MultigridSettings& settings);
+
   const MultigridPreconditioner& multigrid() const { return multigrid_; }
   // Bytes of matrix data one iteration streams: one W-cycle and the half product that gives
   // M s from it (for the benchmark's bandwidth figure).
