@@ -64,22 +64,21 @@ void ContactStage::resize(Index particleCount) {
 }
 
 void ContactStage::setHierarchy(std::unique_ptr<TriangleHierarchy> hierarchy,
-                                const ClothAsset& asset, double thickness) {
+                                const ClothAsset& asset, const Vector& positions,
+                                double thickness) {
   hierarchy_ = std::move(hierarchy);
   sweptPairsEnd_.resize(0);  // the pairs were the old tree's
   if (hierarchy_ == nullptr)
     return;
-  // One query and both narrow phases on the rest shape: the per-asset tables (O(triangles)
-  // times a star's size squared) and the first touch of every scratch list are paid here, by the
-  // cloth's construction. In the first frame they cost 15 ms of a 64x64 sheet's collide stage.
+  // The narrow phase's per-asset tables (O(triangles) times a star's size squared) and the
+  // first touch of the query's and the narrow phase's scratch, by one query at `positions`, are
+  // paid here, by the cloth's set-up: in a 64x64 drape's first frame they cost about 6 ms of
+  // its collide stage (the scratch alone 1.5 ms).
   selfContact_.prepare(asset);
-  const ParticleVectors& restPositions = asset.restPositions();
-  Vector rest(3 * static_cast<Eigen::Index>(restPositions.size()));
-  for (std::size_t i = 0; i < restPositions.size(); ++i)
-    particle(rest, static_cast<Index>(i)) = restPositions[i];
-  hierarchy_->sweptPairs(rest, rest, std::max(1e-6, 0.5 * thickness), trianglePairs_);
-  selfContact_.findSprings(asset, trianglePairs_, rest, rest, thickness, selfSprings_);
-  selfContact_.findCrossings(asset, trianglePairs_, rest, rest, thickness, crossingSprings_);
+  hierarchy_->sweptPairs(positions, positions, std::max(1e-6, 0.5 * thickness), trianglePairs_);
+  selfContact_.findSprings(asset, trianglePairs_, positions, positions, thickness, selfSprings_);
+  selfContact_.findCrossings(asset, trianglePairs_, positions, positions, thickness,
+                             crossingSprings_);
   selfSprings_.clear();
   crossingSprings_.clear();
 }

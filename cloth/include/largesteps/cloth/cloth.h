@@ -67,7 +67,8 @@ class Cloth {
   }
   // The hierarchy cloth-cloth contact uses; contact.selfContact switches it on and off.
   void setTriangleHierarchy(std::unique_ptr<TriangleHierarchy> hierarchy) {
-    contacts_.setHierarchy(std::move(hierarchy), *asset_, settings_.contact.thickness);
+    contacts_.setHierarchy(std::move(hierarchy), *asset_, state_.positions,
+                           settings_.contact.thickness);
   }
   bool hasTriangleHierarchy() const { return contacts_.hasHierarchy(); }
   ContactSettings& contactSettings() { return settings_.contact; }

@@ -46,10 +46,11 @@ class ContactStage {
 
   void setObstacles(ObstacleCollider* obstacles) { obstacles_ = obstacles; }
   ObstacleCollider* obstacles() const { return obstacles_; }
-  // Also builds the narrow phase's per-asset tables and sizes the queries' scratch on the rest
-  // shape with cloth-cloth contact's `thickness` (m), here rather than in the first frame.
+  // Also builds the narrow phase's per-asset tables for `asset` and sizes the queries' scratch
+  // at the cloth's `positions` with cloth-cloth contact's `thickness` (m), rather than in the
+  // first frame.
   void setHierarchy(std::unique_ptr<TriangleHierarchy> hierarchy, const ClothAsset& asset,
-                    double thickness);
+                    const Vector& positions, double thickness);
   bool hasHierarchy() const { return hierarchy_ != nullptr; }
   bool active(const ContactSettings& settings) const {
     return obstacles_ != nullptr || (settings.selfContact && hierarchy_ != nullptr);

@@ -13,10 +13,11 @@
 // findCrossings), as TriangleHierarchy::proximityPairs(positions, thickness / 2) and
 // sweptPairs(start, end, 1e-6) give; extra pairs, pairs sharing a particle and either order of
 // a pair are harmless (so the pairs of sweptPairs(start, end, thickness / 2) serve findSprings
-// at `end` too, which is how the contact stage saves a query after each accepted step). Each element pair is tested only in the candidate pair of the triangles
-// that own its elements (so a pair is tested once, not once per triangle around it); element
-// pairs that only lie in triangle pairs sharing a particle (along the mesh's boundary, in a tight
-// crease) are found from the asset's topology, not from the candidates.
+// at `end` too, which is how the contact stage saves a query after each accepted step). Each
+// element pair is tested only in the candidate pair of the triangles that own its elements (so
+// a pair is tested once, not once per triangle around it); element pairs that only lie in
+// triangle pairs sharing a particle (along the mesh's boundary, in a tight crease) are found
+// from the asset's topology, not from the candidates.
 //
 // Both calls append to the output list. The first call with an asset builds the per-asset tables
 // (it allocates); later calls with the same asset allocate only when the lists outgrow their
@@ -40,7 +41,10 @@ class SelfContact {
     double lower[3], upper[3];
   };
 
- public:
+  // Builds the per-asset tables now (both calls build them if the asset changed): O(triangles)
+  // with a star's size squared, so a cloth pays it at construction rather than in a frame.
+  void prepare(const ClothAsset& asset) { updateTopology(asset); }
+
   // Appends springs (stiff, rest = thickness) for every pair within `thickness` (m) at
   // `positions`: vertex-triangle pairs with weights (1, -b0, -b1, -b2) from the closest point's
   // barycentric coordinates, and edge-edge pairs whose closest points are inside both edges
@@ -49,10 +53,6 @@ class SelfContact {
   // (or first edge); when the pair is closer than 1e-9 m it is the triangle's normal (or the
   // edges' cross product) on the side the pair was on in `sideReference` (the previous accepted
   // positions). The gap is the distance.
-  // Builds the per-asset tables now (both calls build them if the asset changed): O(triangles)
-  // with a star's size squared, so a cloth pays it at construction rather than in a frame.
-  void prepare(const ClothAsset& asset) { updateTopology(asset); }
-
   void findSprings(const ClothAsset& asset, const std::vector<std::pair<Index, Index>>& triangles,
                    const Vector& positions, const Vector& sideReference, double thickness,
                    std::vector<ContactSpring>& springs);
